@@ -12,6 +12,14 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(epoxy REQUIRED IMPORTED_TARGET epoxy)
+# Windows for the operator's display (the same OpenGL code path as headless EGL).
+find_package(glfw3 3.3 REQUIRED)
+# Ground-truth ray tracing of the simulated work cell.
+find_package(embree 3.13 REQUIRED)
+# Meshes in (OBJ, PLY, STL, glTF).
+find_package(assimp 5 REQUIRED)
+# Nonlinear least squares (calibration refinement).
+find_package(Ceres 2 REQUIRED)
 if(PRESIGHT_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

@@ -8,9 +8,9 @@ PACKAGES=(
   g++ cmake ninja-build ccache pkgconf git clang-format clang-tidy
   # libraries (docs/architecture.md says why each)
   libeigen3-dev libopencv-dev libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
-  liborocos-kdl-dev
+  liborocos-kdl-dev libceres-dev libembree-dev libassimp-dev
   # headless OpenGL through EGL (Mesa llvmpipe where no GPU driver is present)
-  libegl-dev libepoxy-dev libegl-mesa0 libgl1-mesa-dri
+  libegl-dev libepoxy-dev libegl-mesa0 libgl1-mesa-dri libglfw3-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
 )

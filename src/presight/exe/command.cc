@@ -8,7 +8,11 @@
 namespace presight::exe {
 
 CLI::App* CommandRegistry::AddGroup(CLI::App* parent, const std::string& name, const std::string& description) {
-  CLI::App* app = (parent != nullptr ? parent : &root_)->add_subcommand(name, description);
+  CLI::App* owner = parent != nullptr ? parent : &root_;
+  for (CLI::App* group : groups_) {
+    if (group->get_parent() == owner && group->get_name() == name) return group;
+  }
+  CLI::App* app = owner->add_subcommand(name, description);
   app->require_subcommand(0, 1);
   groups_.push_back(app);
   return app;

@@ -27,7 +27,9 @@ class CommandRegistry {
 
   CLI::App& root() { return root_; }
 
-  // A command that only holds subcommands (`presight robot ...`); `parent` nullptr = the root.
+  // A command that only holds subcommands (`presight robot ...`); `parent` nullptr = the root. Adding
+  // a group that exists under the same parent returns the existing one, so that several files can
+  // add commands to one group (`calibrate`).
   CLI::App* AddGroup(CLI::App* parent, const std::string& name, const std::string& description);
   // A command that does work when invoked; options are added to the returned app by the caller.
   CLI::App* AddCommand(CLI::App* parent, const std::string& name, const std::string& description, CommandFn run);
