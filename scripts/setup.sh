@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Installs the Debian packages presight needs to build, test and run, and nothing else.
-# Idempotent, and a fast no-op when everything is present. Needs root (or sudo) only to install.
+# Installs the Debian packages presight needs to build, test and run, and nothing else, and the
+# pinned charting scripts of web/package.json through npm. Idempotent, and a fast no-op when everything
+# is present. Needs root (or sudo) only to install packages.
 set -euo pipefail
+cd "$(dirname "$0")/.."
 
 PACKAGES=(
   # toolchain
@@ -25,16 +27,26 @@ for p in "${PACKAGES[@]}"; do
   [[ -n "${installed[$p]:-}" ]] || missing+=("$p")
 done
 
-if ((${#missing[@]} == 0)); then
-  exit 0
+# Node.js and npm carry the report's charting scripts (web/package.json); a machine that has them
+# (from Debian or elsewhere) keeps its own.
+if ! command -v npm >/dev/null 2>&1; then
+  missing+=(nodejs npm)
 fi
 
-echo "presight setup: installing ${missing[*]}" >&2
-SUDO=()
-if [[ "$(id -u)" -ne 0 ]]; then
-  SUDO=(sudo)
+if ((${#missing[@]} > 0)); then
+  echo "presight setup: installing ${missing[*]}" >&2
+  SUDO=()
+  if [[ "$(id -u)" -ne 0 ]]; then
+    SUDO=(sudo)
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  # A fresh machine has empty package lists: update them before the first install.
+  "${SUDO[@]}" apt-get update -q
+  "${SUDO[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
-export DEBIAN_FRONTEND=noninteractive
-# A fresh machine has empty package lists: update them before the first install.
-"${SUDO[@]}" apt-get update -q
-"${SUDO[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+
+# The charting library for the HTML reports (Vega-Lite), pinned by web/package-lock.json.
+if [[ ! -f web/node_modules/.package-lock.json || web/package-lock.json -nt web/node_modules/.package-lock.json ]]; then
+  echo "presight setup: installing web/ packages (npm ci)" >&2
+  npm ci --prefix web --no-audit --no-fund --loglevel=error >&2
+fi
