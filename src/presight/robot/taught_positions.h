@@ -46,6 +46,7 @@
 #include "presight/robot/arm_config.h"
 #include "presight/robot/program.h"
 #include "presight/robot/puma560.h"
+#include "presight/util/file.h"
 #include "presight/util/status.h"
 
 namespace presight::robot {
@@ -127,8 +128,5 @@ std::string FormatPositionsFile(const TaughtPositions& positions, std::string_vi
 // Writes FormatPositionsFile(positions) to `path` atomically (temporary file, fsync, rename).
 // kIo with the path and the system's reason on failure; the file at `path` is then unchanged.
 Status SavePositionsFile(const TaughtPositions& positions, const std::string& path);
-
-// Writes `text` to `path` atomically, as SavePositionsFile does.
-Status WriteFileAtomically(const std::string& path, std::string_view text);
 
 }  // namespace presight::robot

@@ -11,8 +11,8 @@ endif()
 configure_file(build_info.cc.in ${CMAKE_CURRENT_BINARY_DIR}/build_info.cc @ONLY)
 
 presight_add_library(util
-  SRCS status.cc clock.cc logging.cc config.cc progress.cc random.cc text.cc ${CMAKE_CURRENT_BINARY_DIR}/build_info.cc
-  HDRS status.h clock.h logging.h config.h progress.h random.h build_info.h text.h
+  SRCS status.cc clock.cc logging.cc config.cc progress.cc random.cc text.cc file.cc ${CMAKE_CURRENT_BINARY_DIR}/build_info.cc
+  HDRS status.h clock.h logging.h config.h progress.h random.h build_info.h text.h file.h
   DEPS spdlog::spdlog fmt::fmt Threads::Threads
   PRIVATE_DEPS yaml-cpp)
 
@@ -22,3 +22,4 @@ presight_add_test(util_logging_test SRCS logging_test.cc DEPS presight::util)
 presight_add_test(util_config_test SRCS config_test.cc DEPS presight::util)
 presight_add_test(util_progress_test SRCS progress_test.cc DEPS presight::util)
 presight_add_test(util_text_test SRCS text_test.cc DEPS presight::util)
+presight_add_test(util_file_test SRCS file_test.cc DEPS presight::util)
