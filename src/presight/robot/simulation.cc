@@ -36,6 +36,7 @@ void Simulation::Step() {
   (void)plant_.WriteTorques(tau);
   plant_.Advance(options_.controller.period);
   clock_.Set(plant_.time());
+  if (options_.observer) options_.observer(now(), controller_->control_state().q_reference, plant_.q());
 }
 
 void Simulation::Run(Duration duration) {

@@ -11,6 +11,7 @@
 // the setpoint for t_k (numbered on from the previous Execute), so the controller applies it at once.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -27,6 +28,9 @@ namespace presight::robot {
 struct SimulationOptions {
   PlantOptions plant;
   ControllerOptions controller;  // its period is the simulation's control period
+  // Called after every Step with the site time reached, the controller's reference position and the
+  // plant's true position [rad], for recording (it must not block). Empty: nothing is called.
+  std::function<void(SiteTime time, const JointVector& q_reference, const JointVector& q_true)> observer;
 
   // The default plant and ControllerOptions::ForRobot(robot).
   static SimulationOptions ForRobot(const Puma560& robot);

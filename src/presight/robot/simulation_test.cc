@@ -80,6 +80,27 @@ TEST(Simulation, ClockFollowsThePlant) {
   EXPECT_EQ((*sim)->controller().control_state().time, SiteTime{} + std::chrono::milliseconds(249));
 }
 
+TEST(Simulation, ObserverSeesEveryStepWithReferenceAndTruePositions) {
+  const Puma560 robot;
+  SimulationOptions options = SimulationOptions::ForRobot(robot);
+  int steps = 0;
+  SiteTime last{};
+  double max_gap = 0.0;
+  options.observer = [&](SiteTime time, const JointVector& q_reference, const JointVector& q_true) {
+    ++steps;
+    last = time;
+    max_gap = std::max(max_gap, (q_reference - q_true).cwiseAbs().maxCoeff());
+  };
+  Result<std::unique_ptr<Simulation>> sim = Simulation::Create(robot, QNominal(), options);
+  ASSERT_TRUE(sim.ok());
+  Result<TrackingReport> report = (*sim)->Execute(PlanDemo(robot));
+  ASSERT_TRUE(report.ok());
+  EXPECT_EQ(steps, report->cycles + 1);  // and the one Step before arming a fresh controller
+  EXPECT_EQ(last, (*sim)->now());
+  EXPECT_GT(max_gap, 0.0);  // the arm lags its reference a little
+  EXPECT_LT(max_gap, 3e-3);
+}
+
 TEST(Simulation, ReportsRefusedSetpointsAndAborts) {
   // A controller whose workspace excludes part of the planned motion (the plan itself was not checked
   // against it): the first setpoint outside is refused, the controller stops the arm at once, the run
