@@ -7,3 +7,11 @@ presight_add_test(robot_cli_test SRCS robot_cli_test.cc run_command.cc DEPS pres
 target_compile_definitions(robot_cli_test PRIVATE PRESIGHT_EXECUTABLE="$<TARGET_FILE:presight>"
                            PRESIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(robot_cli_test presight)
+presight_add_test(calibrate_geometry_cli_test SRCS calibrate_geometry_cli_test.cc run_command.cc
+                  DEPS presight::util nlohmann_json::nlohmann_json Eigen3::Eigen TIMEOUT 600)
+target_compile_definitions(calibrate_geometry_cli_test PRIVATE PRESIGHT_EXECUTABLE="$<TARGET_FILE:presight>")
+add_dependencies(calibrate_geometry_cli_test presight)
+presight_add_test(calibrate_cli_test SRCS calibrate_cli_test.cc run_command.cc
+                  DEPS presight::util presight::calib presight::geometry nlohmann_json::nlohmann_json TIMEOUT 600)
+target_compile_definitions(calibrate_cli_test PRIVATE PRESIGHT_EXECUTABLE="$<TARGET_FILE:presight>")
+add_dependencies(calibrate_cli_test presight)

@@ -67,5 +67,9 @@ void RegisterRobotCommands(CommandRegistry& registry);
 void RegisterRobotSimCommands(CommandRegistry& registry, CLI::App* robot_group);
 // `presight robot teach`, `disassemble` and `calibrate-encoders`.
 void RegisterRobotTaskCommands(CommandRegistry& registry, CLI::App* robot_group);
+// `presight calibrate camera`, `stereo` and `hand-eye` (calibrate_command.cc).
+void RegisterCalibrateCommands(CommandRegistry& registry);
+// `presight calibrate dlt` and `laser` (calibrate_geometry_command.cc).
+void RegisterCalibrateGeometryCommands(CommandRegistry& registry);
 
 }  // namespace presight::exe

@@ -42,6 +42,23 @@ TEST(CommandRegistry, RunsTheInvokedLeaf) {
   EXPECT_EQ(ran, 2);
 }
 
+TEST(CommandRegistry, AddingAGroupTwiceReturnsTheSameGroup) {
+  CLI::App app{"test"};
+  CommandRegistry registry(app);
+  CLI::App* first = registry.AddGroup(nullptr, "calibrate", "calibration");
+  registry.AddCommand(first, "camera", "one camera", [] { return 0; });
+  CLI::App* second = registry.AddGroup(nullptr, "calibrate", "calibration");
+  EXPECT_EQ(first, second);
+  registry.AddCommand(second, "dlt", "direct linear transform", [] { return 4; });
+  // A group of the same name under another parent is a different group.
+  CLI::App* other = registry.AddGroup(registry.AddGroup(nullptr, "robot", "robot"), "calibrate", "robot calibration");
+  EXPECT_NE(other, first);
+  EXPECT_EQ(registry.CommandNames(), (std::vector<std::string>{"calibrate camera", "calibrate dlt"}));
+  const char* argv[] = {"presight", "calibrate", "dlt"};
+  app.parse(3, argv);
+  EXPECT_EQ(registry.RunParsed(), 4);
+}
+
 TEST(CommandRegistry, GroupWithoutLeafIsUsageError) {
   CLI::App app{"test"};
   CommandRegistry registry(app);

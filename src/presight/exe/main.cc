@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   presight::exe::RegisterInfoCommand(registry);
   presight::exe::RegisterDemoCommand(registry);
   presight::exe::RegisterRobotCommands(registry);
+  presight::exe::RegisterCalibrateCommands(registry);
+  presight::exe::RegisterCalibrateGeometryCommands(registry);
 
   try {
     app.parse(argc, argv);
