@@ -58,8 +58,8 @@ TriangleMesh MakeTorusSection(double bend_radius, double pipe_radius, double ang
                               int pipe_segments = 24);
 // A height-field patch of a quadric surface x^T Q x = 0 (x homogeneous, Q symmetric 4x4): over the
 // rectangle |x| <= size_x/2, |y| <= size_y/2 the surface point whose z is the root nearest z = 0, on an
-// n by n grid; normals from the gradient Q x, turned towards +z. Fails (kNoSolution) when a grid point
-// has no real root.
+// n by n grid of quads ((n + 1)^2 vertices); normals from the gradient Q x, turned towards +z. Fails
+// (kNoSolution) when a grid point has no real root, (kInvalidArgument) for n < 1.
 Result<TriangleMesh> MakeQuadricPatch(const Eigen::Matrix4d& quadric, double size_x, double size_y, int n = 32);
 
 // Reads OBJ, PLY, STL or glTF 2.0 through Assimp, all meshes of the file merged into one, in the

@@ -6,7 +6,8 @@
 //     image multiplied by the constant), the specular coefficient k_s and exponent m, and an emission;
 //   - textures (8-bit sRGB images; renderers convert to linear reflectance);
 //   - objects in a frame tree: each object has a parent ("" for the world, another object, or a frame of
-//     the robot: "robot.base", "robot.link1".."robot.link6", "robot.flange", "robot.tool"), a pose in
+//     the robot: "robot.base" (DH frame 0), "robot.link1".."robot.link6" (DH frames 1..6),
+//     "robot.flange" (DH frame 6), "robot.tool" (the mounted tool's TCP)), a pose in
 //     it, an optional articulation driven by a state variable, and parts (a mesh with a material);
 //     objects with no parts are pure frames (a pan-tilt unit's axes, a mount);
 //   - lights (area rectangles, point and spot lights), cameras and laser line projectors, each attached
@@ -41,10 +42,15 @@
 #include "presight/image/image.h"
 #include "presight/model/mesh.h"
 #include "presight/robot/puma560_parameters.h"
+#include "presight/robot/tool.h"
 #include "presight/util/status.h"
 
 namespace presight::model {
 
+// Texture coordinates: a material's texture is sampled at (s, t) = mesh uv * uv_scale and repeats with
+// period 1 in both; s runs across the image from the left column (0) to the right (1), t down the
+// image from the top row (0) to the bottom row (1): pixel (s * width - 0.5, t * height - 0.5), the
+// order in which images are stored and uploaded to OpenGL.
 struct Texture {
   std::string name;
   Image image;  // kRgb8, sRGB-encoded
@@ -77,11 +83,11 @@ struct DiscreteState {
 struct Articulation {
   enum class Kind { kFixed, kRevolute, kPrismatic, kDiscrete };
   Kind kind = Kind::kFixed;
-  std::string variable;                      // state variable name ("valve_1.angle", "head.pan")
+  std::string variable;                             // state variable name ("valve_1.angle", "head.pan")
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit, object frame (revolute, prismatic)
-  double initial = 0.0;                      // initial value (revolute, prismatic)
-  double min = -1e300, max = 1e300;          // limits of the value (revolute, prismatic)
-  std::vector<DiscreteState> states;         // discrete: the first is the initial state
+  double initial = 0.0;                             // initial value (revolute, prismatic)
+  double min = -1e300, max = 1e300;                 // limits of the value (revolute, prismatic)
+  std::vector<DiscreteState> states;                // discrete: the first is the initial state
 };
 
 struct Part {
@@ -101,6 +107,9 @@ struct SceneObject {
   std::vector<Part> parts;
   // False for objects that the operator's local model does not know a priori (they must be sensed).
   bool known = true;
+  // Named numbers describing the object for tests and tools (a chessboard's square size and corner
+  // counts: see workcell.h). Not used by the scene itself.
+  std::map<std::string, double> properties;
 };
 
 struct Light {
@@ -122,9 +131,9 @@ struct Light {
 
 // What a real camera does to the light it receives (sim applies these; a GL renderer ignores them).
 struct CameraEffects {
-  double exposure = 1.0;     // image value = exposure * radiance, before gamma
-  double gamma = 2.2;        // encoding exponent 1/gamma; 1 = linear
-  double noise_sigma = 0.0;  // additive Gaussian noise, standard deviation in 8-bit grey levels
+  double exposure = 1.0;           // image value = exposure * radiance, before gamma
+  double gamma = 2.2;              // encoding exponent 1/gamma; 1 = linear
+  double noise_sigma = 0.0;        // additive Gaussian noise, standard deviation in 8-bit grey levels
   bool narrow_band_690nm = false;  // monochrome through a 690 nm interference filter (laser camera)
 };
 
@@ -154,7 +163,15 @@ struct RobotInstance {
   robot::JointVector initial_q = robot::JointVector::Zero();
   int object_id = 0;  // the arm's links get part ids part_id_base + link (0 pedestal .. 6)
   int part_id_base = 0;
-  int material = 0;   // the arm's paint
+  int material = 0;  // the arm's paint
+  // The pedestal below frame 0 (part part_id_base + 0), from the floor up to pedestal_height [m] below
+  // the shoulder, as in robot/urdf.h.
+  bool pedestal = true;
+  double pedestal_height = 0.66;
+  // The tools the arm can carry: an object of the same name hanging from "robot.flange" is the mounted
+  // tool, and "robot.tool" is its TCP (the object frame is the tool's flange frame, so that the object
+  // sits at the identity pose on the flange). With none mounted, "robot.tool" is the flange.
+  std::vector<robot::Tool> tools = robot::StandardTools();
 };
 
 struct ScriptedChange {
@@ -180,6 +197,8 @@ struct TorchMark {
   std::string object;
   Eigen::Vector3d start_in_object = Eigen::Vector3d::Zero();
   Eigen::Vector3d end_in_object = Eigen::Vector3d::Zero();
+  // The surface normal at the mark, object frame (the mark is drawn as a thin dark box on the surface).
+  Eigen::Vector3d normal_in_object = Eigen::Vector3d::UnitZ();
 };
 
 // Everything that changes with time.

@@ -143,7 +143,50 @@ std::vector<VisualShape> ArmShapes(const Puma560Parameters& p, int link) {
   }
 }
 
+VisualShape PedestalColumn(double column) {
+  return Cylinder(0.11, column, At(0, 0, -0.25 - 0.5 * column), Eigen::Vector3d(0.30, 0.31, 0.33));
+}
+
+VisualShape PedestalFoot(double h) {
+  return Box(Eigen::Vector3d(0.40, 0.40, 0.02), At(0, 0, -h + 0.01), Eigen::Vector3d(0.25, 0.25, 0.27));
+}
+
 }  // namespace
+
+std::vector<VisualShape> Puma560LinkShapes(const Puma560Parameters& parameters, int link, const UrdfOptions& options) {
+  PRESIGHT_CHECK(link >= 0 && link <= kNumJoints + 1, "URDF link index out of range");
+  if (link == 0) {
+    std::vector<VisualShape> shapes;
+    if (options.pedestal) {
+      const double h = options.pedestal_height;
+      const double column = h - 0.25;  // from the floor up to the trunk of link 1
+      if (column > 0.0) shapes.push_back(PedestalColumn(column));
+      shapes.push_back(PedestalFoot(h));
+    }
+    return shapes;
+  }
+  if (link == kNumJoints + 1) return options.mounted_tool ? options.mounted_tool->shapes : std::vector<VisualShape>{};
+  return ArmShapes(parameters, link);
+}
+
+Rigid3 BaseFromDhFrame(const Puma560Parameters& parameters, const JointVector& q, int frame) {
+  PRESIGHT_CHECK(frame >= 0 && frame <= kNumJoints, "DH frame index out of range");
+  Rigid3 base_from_frame;
+  for (int i = 0; i < frame; ++i) {
+    base_from_frame = base_from_frame *
+                      Rigid3::Rotation(Eigen::Quaterniond(Eigen::AngleAxisd(q[i], Eigen::Vector3d::UnitZ()))) *
+                      DhFixed(parameters.dh[i]);
+  }
+  return base_from_frame;
+}
+
+Rigid3 BaseFromUrdfLink(const Puma560Parameters& parameters, const JointVector& q, int link) {
+  PRESIGHT_CHECK(link >= 0 && link <= kNumJoints + 1, "URDF link index out of range");
+  if (link == 0) return Rigid3();
+  if (link == kNumJoints + 1) return BaseFromDhFrame(parameters, q, kNumJoints);
+  return BaseFromDhFrame(parameters, q, link - 1) *
+         Rigid3::Rotation(Eigen::Quaterniond(Eigen::AngleAxisd(q[link - 1], Eigen::Vector3d::UnitZ())));
+}
 
 std::string Puma560Urdf(const Puma560Parameters& parameters, const UrdfOptions& options) {
   const Status valid = parameters.Validate();
@@ -160,10 +203,8 @@ std::string Puma560Urdf(const Puma560Parameters& parameters, const UrdfOptions& 
   if (options.pedestal) {
     const double h = options.pedestal_height;
     const double column = h - 0.25;  // from the floor up to the trunk of link 1
-    if (column > 0.0) {
-      w.Visual(Cylinder(0.11, column, At(0, 0, -0.25 - 0.5 * column), Eigen::Vector3d(0.30, 0.31, 0.33)));
-    }
-    w.Visual(Box(Eigen::Vector3d(0.40, 0.40, 0.02), At(0, 0, -h + 0.01), Eigen::Vector3d(0.25, 0.25, 0.27)));
+    if (column > 0.0) w.Visual(PedestalColumn(column));
+    w.Visual(PedestalFoot(h));
   }
   w.EndLink();
 

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "presight/geometry/rigid3.h"
 #include "presight/robot/puma560_parameters.h"
 #include "presight/robot/tool.h"
 
@@ -51,5 +52,21 @@ struct UrdfOptions {
 // names are distinct.
 std::string Puma560Urdf(const Puma560Parameters& parameters = Puma560Parameters::CorkeArmstrong(),
                         const UrdfOptions& options = {});
+
+// The visual shapes of URDF link `link` in that link's frame, as Puma560Urdf writes them: 0 is
+// base_link (the pedestal when options.pedestal, else none), 1..6 are link1..link6, 7 is the flange
+// (the shapes of options.mounted_tool, in the flange frame). Precondition: 0 <= link <= 7.
+std::vector<VisualShape> Puma560LinkShapes(const Puma560Parameters& parameters, int link,
+                                           const UrdfOptions& options = {});
+
+// base_from_urdf_link(q, i): the frame of URDF link `link` in frame 0 for joint angles q [rad]:
+// frame 0 for link 0 (base_link), DH frame i-1 turned by q_i for links 1..6, DH frame 6 for link 7
+// (the flange). Closed form from the DH table (no solver state: safe from any thread).
+// Precondition: 0 <= link <= 7.
+Rigid3 BaseFromUrdfLink(const Puma560Parameters& parameters, const JointVector& q, int link);
+
+// DH frame `frame` (0 = base ... 6 = flange) in frame 0 for joint angles q [rad], in closed form from
+// the DH table; equals Puma560::BaseFromLink. Precondition: 0 <= frame <= 6.
+Rigid3 BaseFromDhFrame(const Puma560Parameters& parameters, const JointVector& q, int frame);
 
 }  // namespace presight::robot

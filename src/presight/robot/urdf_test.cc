@@ -160,5 +160,40 @@ TEST(Urdf, MountedToolAddsItsGeometryAndMass) {
   EXPECT_NE(with_tool.find("<mass value=\"0.9\"/>"), std::string::npos);
 }
 
+TEST(Urdf, LinkFramesAndShapesMatchTheUrdfText) {
+  const Puma560 robot;
+  const Puma560Parameters& p = robot.parameters();
+  const std::string urdf = Puma560Urdf();
+  const std::map<std::string, UrdfJoint> joints = ParseJoints(urdf);
+  const std::vector<JointVector> poses = {QZero(), QReady(), QNominal(),
+                                          (JointVector() << 0.3, -0.4, 0.5, -0.6, 0.7, -0.8).finished()};
+  for (const JointVector& q : poses) {
+    EXPECT_MATRIX_NEAR(BaseFromUrdfLink(p, q, 0).ToMatrix(), Eigen::Matrix4d::Identity(), 1e-12);
+    for (int link = 1; link <= kNumJoints; ++link) {
+      const std::string name = "link" + std::to_string(link);
+      EXPECT_MATRIX_NEAR(BaseFromUrdfLink(p, q, link).ToMatrix(), UrdfForwardKinematics(joints, name, q).ToMatrix(),
+                         1e-9)
+          << name;
+      // URDF link i is DH frame i-1 turned by q_i.
+      EXPECT_MATRIX_NEAR(BaseFromUrdfLink(p, q, link).translation(), robot.BaseFromLink(q, link - 1).translation(),
+                         1e-9);
+    }
+    for (int frame = 0; frame <= kNumJoints; ++frame) {
+      EXPECT_MATRIX_NEAR(BaseFromDhFrame(p, q, frame).ToMatrix(), robot.BaseFromLink(q, frame).ToMatrix(), 1e-9);
+    }
+    EXPECT_MATRIX_NEAR(BaseFromUrdfLink(p, q, 7).ToMatrix(), robot.BaseFromFlange(q).ToMatrix(), 1e-9);
+  }
+  // The shapes of every link are the visuals of the text: as many, pedestal included.
+  std::size_t shapes = 0;
+  for (int link = 0; link <= kNumJoints + 1; ++link) shapes += Puma560LinkShapes(p, link).size();
+  EXPECT_EQ(static_cast<int>(shapes), Count(urdf, "<visual>"));
+  EXPECT_EQ(Puma560LinkShapes(p, 0).size(), 2u);
+  UrdfOptions options;
+  options.pedestal = false;
+  options.mounted_tool = TorchTool();
+  EXPECT_TRUE(Puma560LinkShapes(p, 0, options).empty());
+  EXPECT_EQ(Puma560LinkShapes(p, 7, options).size(), TorchTool().shapes.size());
+}
+
 }  // namespace
 }  // namespace presight::robot
