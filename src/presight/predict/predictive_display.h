@@ -1,0 +1,116 @@
+// PredictiveDisplay: what the operator sees, at display rate and with no delay (seed 000 §2 and §4).
+//
+// Times are site times [s]. The display predicts the instant t_p at which the operator's current
+// commands take effect at the site; a received image was taken at t_r <= t_p - round trip.
+//   State at t_p: the local model (local_model.h) with the arm at the commanded joint angles
+//     (AddCommandedJoints: the trajectory the operator sent, at the site times it takes effect) and the
+//     task events the operator's program causes (AddTaskEvent) - never the late measurements.
+//   State at t_r: the same, but the arm at the measured joint angles where the site reported them
+//     (AddMeasuredJoints, or the joint state that came with the image).
+//   Receive(image): first the accuracy monitor compares the prediction for t_r, drawn from the real
+//     camera's pose, with the real (undistorted) image (accuracy_monitor.h); surfaces it flags lose
+//     their older texture; then the image becomes the newest keyframe of the texture memory
+//     (texture_memory.h), with the part coverage of the model at t_r seen from the source camera.
+//   Render(t_p, view): the model at t_p drawn from the display camera, each surface textured from the
+//     keyframes by projective texture mapping with visibility at each keyframe's t_r
+//     (render/scene_renderer.h): a surface hidden at t_r takes no texture from its occluder; the arm's
+//     pixels in a delayed image texture only the arm's model at t_r (so they do not smear onto the
+//     background), and the arm is drawn at t_p, carrying its texture.
+//   RenderStereo: the same for two eyes of a head-mounted display.
+//   RenderDepthReprojection: baseline D2 (baselines.h) - the newest image reprojected onto the model
+//     frozen at its t_r, with no motion and no memory.
+// A GL context must be current on the calling thread for every call, including the destructor.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "presight/geometry/camera_model.h"
+#include "presight/geometry/rigid3.h"
+#include "presight/image/image.h"
+#include "presight/model/scene.h"
+#include "presight/model/world_timeline.h"
+#include "presight/predict/accuracy_monitor.h"
+#include "presight/predict/joint_history.h"
+#include "presight/predict/texture_memory.h"
+#include "presight/render/render_camera.h"
+#include "presight/render/render_target.h"
+#include "presight/render/scene_renderer.h"
+#include "presight/robot/task_event.h"
+#include "presight/util/status.h"
+
+namespace presight::predict {
+
+struct ReceivedImage {
+  double time = 0.0;                         // t_r, site time [s]
+  Image image;                               // kRgb8, decoded
+  CameraModel camera;                        // the calibrated camera, with its distortion
+  Rigid3 world_from_camera;                  // its pose at t_r (reported by the site)
+  std::optional<robot::JointVector> joints;  // the arm's measured joint angles at t_r
+};
+
+struct DisplayOptions {
+  render::ProjectiveOptions projective;
+  TextureMemoryOptions memory;
+  AccuracyMonitorOptions monitor;
+  bool monitor_enabled = true;
+  // When the monitor flags at least this fraction of the judged surfaces at once, the light changed:
+  // every older keyframe is forgotten.
+  double lighting_change_fraction = 0.5;
+
+  Status Validate() const;
+};
+
+struct ReceiveResult {
+  std::optional<AccuracyReport> accuracy;  // absent for the first image (nothing to predict from yet)
+  int keyframes = 0;                       // held after this image
+  bool forgot_older = false;               // a lighting change was detected
+};
+
+class PredictiveDisplay {
+ public:
+  static Result<std::unique_ptr<PredictiveDisplay>> Create(const model::Scene& local_model,
+                                                           const DisplayOptions& options = {});
+  ~PredictiveDisplay();
+
+  const model::Scene& scene() const { return *scene_; }
+
+  Status AddCommandedJoints(double time, const robot::JointVector& q);
+  Status AddMeasuredJoints(double time, const robot::JointVector& q);
+  // Events naming an object the local model does not hold are refused (kInvalidArgument).
+  Status AddTaskEvent(const robot::TaskEvent& event);
+
+  // The local model at `time`: commanded arm, or measured arm where measurements cover `time`.
+  Result<model::SceneSnapshot> SnapshotAt(double time, bool measured_arm) const;
+
+  Result<ReceiveResult> Receive(const ReceivedImage& image);
+
+  Status Render(double t_p, const render::RenderCamera& view, render::RenderTarget& target);
+  // Left and right eye cameras: `eye` (intrinsics) at world_from_head * (-/+ ipd/2 along x).
+  Status RenderStereo(double t_p, const Rigid3& world_from_head, const CameraModel& eye, double ipd,
+                      render::RenderTarget& left, render::RenderTarget& right);
+  // Baseline D2. kUnavailable before the first image.
+  Status RenderDepthReprojection(const render::RenderCamera& view, render::RenderTarget& target);
+
+  const TextureMemory& memory() const { return memory_; }
+  const AccuracyMonitor& monitor() const { return monitor_; }
+  const render::SceneRenderer& renderer() const { return *renderer_; }
+
+ private:
+  PredictiveDisplay(std::unique_ptr<model::Scene> scene, const DisplayOptions& options);
+
+  std::unique_ptr<model::Scene> scene_;  // the timeline points into it
+  DisplayOptions options_;
+  model::WorldTimeline timeline_;
+  JointHistory measured_;
+  TextureMemory memory_;
+  AccuracyMonitor monitor_;
+  std::unique_ptr<render::SceneRenderer> renderer_;
+  std::unique_ptr<render::SceneRenderer> reprojection_renderer_;
+  std::unique_ptr<render::RenderTarget> source_target_;  // the source camera's size, for monitor and coverage
+  std::optional<model::SceneSnapshot> newest_snapshot_;
+};
+
+}  // namespace presight::predict
