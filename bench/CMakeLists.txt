@@ -3,3 +3,5 @@ presight_add_benchmark(image_quality_bench SRCS image_quality_bench.cc DEPS pres
 target_compile_definitions(image_quality_bench PRIVATE PRESIGHT_BENCH_DATA_DIR="${PRESIGHT_DATA_DIR}")
 presight_add_benchmark(robot_dynamics_bench SRCS robot_dynamics_bench.cc DEPS presight::robot)
 presight_add_benchmark(robot_control_bench SRCS robot_control_bench.cc DEPS presight::robot)
+presight_add_benchmark(render_bench SRCS render_bench.cc DEPS presight::render presight::model presight::image PkgConfig::epoxy opencv_imgproc)
+presight_add_benchmark(sim_render_bench SRCS sim_render_bench.cc DEPS presight::sim presight::model)

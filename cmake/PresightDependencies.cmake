@@ -20,6 +20,8 @@ find_package(embree 3.13 REQUIRED)
 find_package(assimp 5 REQUIRED)
 # Nonlinear least squares (calibration refinement).
 find_package(Ceres 2 REQUIRED)
+# DDS transport (C API; idlc_generate turns IDL into C types; CycloneDDS::ddsc).
+find_package(CycloneDDS 0.10 REQUIRED)
 if(PRESIGHT_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

@@ -15,3 +15,8 @@ presight_add_test(calibrate_cli_test SRCS calibrate_cli_test.cc run_command.cc
                   DEPS presight::util presight::calib presight::geometry nlohmann_json::nlohmann_json TIMEOUT 600)
 target_compile_definitions(calibrate_cli_test PRIVATE PRESIGHT_EXECUTABLE="$<TARGET_FILE:presight>")
 add_dependencies(calibrate_cli_test presight)
+presight_add_test(sim_cli_test SRCS sim_cli_test.cc run_command.cc
+                  DEPS presight::util presight::image nlohmann_json::nlohmann_json TIMEOUT 600)
+target_compile_definitions(sim_cli_test PRIVATE PRESIGHT_EXECUTABLE="$<TARGET_FILE:presight>")
+add_dependencies(sim_cli_test presight)
+presight_add_test(transport_multiprocess_test SRCS transport_multiprocess_test.cc DEPS presight::transport TIMEOUT 300)

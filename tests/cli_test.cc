@@ -50,7 +50,7 @@ TEST(Cli, MalformedConfigurationNamesFileLineAndKey) {
   {
     std::ofstream out(path);
     out << "# a demo configuration with a mistake on line 3\n"
-           "scale: 0.5\n"
+           "duration: 2\n"
            "jpeg_quality: high\n";
   }
   const CommandOutput r = RunPresight("demo --config " + path + " --out " + dir + "/out");
@@ -61,24 +61,71 @@ TEST(Cli, MalformedConfigurationNamesFileLineAndKey) {
   EXPECT_EQ(r.err.find("Aborted"), std::string::npos) << r.err;
 }
 
-TEST(Cli, DemoRunsEndToEndAndReprojectionBeatsTheStaleView) {
+TEST(Cli, MisspeltConfigurationKeyIsNamed) {
   const std::string dir = TempDir();
-  const CommandOutput r = RunPresight("demo --scale 0.25 --out " + dir);
+  const std::string path = dir + "/demo.yaml";
+  {
+    std::ofstream out(path);
+    out << "duration: 2\nround_trip: 1.0\n";
+  }
+  const CommandOutput r = RunPresight("demo --config " + path + " --out " + dir + "/out");
+  EXPECT_EQ(r.exit_status, 1);
+  EXPECT_NE(r.err.find("round_trip"), std::string::npos) << r.err;
+}
+
+// The main job end to end at reduced size: a short session of the work cell at 320x240 with a 1 s round
+// trip. The display must beat the delayed video and the depth reprojection. In 2 s its texture memory
+// holds only what the first images saw (the operator's head looks past their edges), so the untextured
+// fraction is only bounded here; the full session's figures are in docs/benchmarks.md.
+TEST(Cli, DemoRunsTheClosedLoopEndToEnd) {
+  const std::string dir = TempDir();
+  const CommandOutput r = RunPresight("demo --duration 2 --width 320 --height 240 --delays 1 --out " + dir);
   ASSERT_EQ(r.exit_status, 0) << r.err;
   std::ifstream in(dir + "/metrics.json");
   ASSERT_TRUE(in.good());
   const auto metrics = nlohmann::json::parse(in);
-  EXPECT_EQ(metrics["width"].get<int>(), 320);  // 1282 * 0.25, rounded by cv::resize
-  const auto& d0 = metrics["methods"]["D0"];
-  const auto& d2 = metrics["methods"]["D2"];
-  // Moving each pixel by its depth predicts the other view far better than showing the old view.
-  EXPECT_GT(d2["psnr_db"].get<double>(), d0["psnr_db"].get<double>() + 5.0) << metrics.dump(2);
-  EXPECT_GT(d2["ssim"].get<double>(), d0["ssim"].get<double>() + 0.3) << metrics.dump(2);
-  EXPECT_GT(d2["untextured_fraction"].get<double>(), 0.05);  // disocclusions exist and are counted
-  EXPECT_LT(d2["untextured_fraction"].get<double>(), 0.4);
-  for (const char* file : {"report.html", "truth.png", "d0.png", "d2.png"}) {
+  ASSERT_EQ(metrics["round_trips"].size(), 1u);
+  const auto& rt = metrics["round_trips"][0];
+  EXPECT_EQ(rt["round_trip_s"].get<double>(), 1.0);
+  EXPECT_GT(rt["images_received"].get<int>(), 10);
+  EXPECT_EQ(rt["frames"].size(), 11u);  // 2 s at 5 Hz, both ends
+  const auto& d0 = rt["methods"]["D0"];
+  const auto& d2 = rt["methods"]["D2"];
+  const auto& presight = rt["methods"]["presight"];
+  EXPECT_GT(presight["psnr_db"].get<double>(), d0["psnr_db"].get<double>() + 3.0) << rt["methods"].dump(2);
+  EXPECT_GT(presight["psnr_db"].get<double>(), d2["psnr_db"].get<double>()) << rt["methods"].dump(2);
+  EXPECT_GT(presight["ssim"].get<double>(), d0["ssim"].get<double>()) << rt["methods"].dump(2);
+  EXPECT_LT(presight["untextured_fraction"].get<double>(), 0.25) << rt["methods"].dump(2);
+  EXPECT_GT(rt["frame_ms_p50"].get<double>(), 0.0);
+  EXPECT_FALSE(metrics["pose_errors"].empty());
+  for (const char* file : {"report.html", "metrics.json", "vendor/vega-lite.min.js"}) {
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + file)) << file;
   }
+  int frames = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir + "/frames"))
+    frames += entry.path().extension() == ".png";
+  EXPECT_EQ(frames, 3 * 5);  // three sample frames: truth and four methods
+}
+
+TEST(Cli, EvalPrintsTheTableAsJson) {
+  const CommandOutput r = RunPresight("eval --duration 1 --width 160 --height 120 --delays 0.2,1 --json");
+  ASSERT_EQ(r.exit_status, 0) << r.err;
+  const auto table = nlohmann::json::parse(r.out);
+  ASSERT_EQ(table["delays"].size(), 2u);
+  EXPECT_EQ(table["delays"][0]["round_trip_s"].get<double>(), 0.2);
+  for (const char* method : {"D0", "D1", "D2", "presight"}) {
+    const auto& m = table["delays"][1]["methods"][method];
+    EXPECT_TRUE(m.contains("psnr_db")) << method;
+    EXPECT_TRUE(m.contains("ssim")) << method;
+    EXPECT_TRUE(m.contains("untextured_fraction")) << method;
+  }
+  EXPECT_GT(table["delays"][1]["methods"]["presight"]["frame_ms_p99"].get<double>(), 0.0);
+}
+
+TEST(Cli, EvalRefusesBadDelays) {
+  const CommandOutput r = RunPresight("eval --delays 0.5,fast --json");
+  EXPECT_NE(r.exit_status, 0);
+  EXPECT_NE(r.err.find("--delays"), std::string::npos) << r.err;
 }
 
 TEST(Cli, MissingConfigurationFile) {

@@ -7,15 +7,10 @@ set(presight_calib_boards chessboard hand_eye calibration_io)
 set(presight_calib_srcs)
 set(presight_calib_hdrs)
 foreach(name IN LISTS presight_calib_geometry presight_calib_boards)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cc)
-    list(APPEND presight_calib_srcs ${name}.cc)
-    list(APPEND presight_calib_hdrs ${name}.h)
-  endif()
+  list(APPEND presight_calib_srcs ${name}.cc)
+  list(APPEND presight_calib_hdrs ${name}.h)
 endforeach()
 
-if(NOT presight_calib_srcs)
-  return()
-endif()
 presight_add_library(calib
   SRCS ${presight_calib_srcs}
   HDRS ${presight_calib_hdrs}
@@ -23,7 +18,5 @@ presight_add_library(calib
   PRIVATE_DEPS Ceres::ceres opencv_imgproc)
 
 foreach(name IN LISTS presight_calib_geometry presight_calib_boards)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}_test.cc)
-    presight_add_test(calib_${name}_test SRCS ${name}_test.cc DEPS presight::calib opencv_calib3d opencv_imgproc)
-  endif()
+  presight_add_test(calib_${name}_test SRCS ${name}_test.cc DEPS presight::calib opencv_calib3d opencv_imgproc)
 endforeach()

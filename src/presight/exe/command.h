@@ -71,5 +71,7 @@ void RegisterRobotTaskCommands(CommandRegistry& registry, CLI::App* robot_group)
 void RegisterCalibrateCommands(CommandRegistry& registry);
 // `presight calibrate dlt` and `laser` (calibrate_geometry_command.cc).
 void RegisterCalibrateGeometryCommands(CommandRegistry& registry);
+// `presight sim scenes`, `render` and `stripe` (sim_command.cc).
+void RegisterSimCommands(CommandRegistry& registry);
 
 }  // namespace presight::exe

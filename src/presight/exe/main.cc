@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   presight::exe::RegisterRobotCommands(registry);
   presight::exe::RegisterCalibrateCommands(registry);
   presight::exe::RegisterCalibrateGeometryCommands(registry);
+  presight::exe::RegisterSimCommands(registry);
 
   try {
     app.parse(argc, argv);

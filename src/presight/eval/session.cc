@@ -1,0 +1,469 @@
+#include "presight/eval/session.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <string>
+
+#include "presight/geometry/rotation.h"
+#include "presight/image/image_io.h"
+#include "presight/image/quality.h"
+#include "presight/model/workcell.h"
+#include "presight/model/world_timeline.h"
+#include "presight/predict/baselines.h"
+#include "presight/predict/predictive_display.h"
+#include "presight/render/egl_context.h"
+#include "presight/render/render_target.h"
+#include "presight/robot/disassembly.h"
+#include "presight/robot/robot_arm.h"
+#include "presight/sim/renderer.h"
+#include "presight/transport/link_emulator.h"
+#include "presight/util/clock.h"
+#include "presight/util/text.h"
+
+namespace presight::eval {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kSamplePeriod = 0.01;  // [s] recorded joint states
+// The simulator's view-independent lighting (sim/lighting_cache.h) costs seconds to rebuild, and every
+// move of the arm changes it. While things move, the session refreshes it every kLightingRefresh
+// seconds of scene time (and at every task event and lamp change): the arm's own shading is always
+// current, only the soft shadows and interreflections it causes lag by at most this much. The real
+// images and the truth come from the same renderer, so they agree with each other.
+constexpr double kLightingRefresh = 1.0;
+
+sim::LightingOptions SessionLighting() {
+  sim::LightingOptions lighting;
+  lighting.texel_size = 0.08;
+  lighting.direct_samples = 4;
+  lighting.indirect_samples = 6;
+  return lighting;
+}
+
+// The lighting key of the session at scene time t (see kLightingRefresh).
+uint64_t SessionLightingKey(double t, const model::SceneState& state, std::size_t events_so_far) {
+  uint64_t key = 1469598103934665603ull;
+  auto mix = [&key](uint64_t v) { key = (key ^ v) * 1099511628211ull; };
+  mix(static_cast<uint64_t>(std::floor(t / kLightingRefresh)));
+  mix(events_so_far);
+  mix(state.marks.size());
+  for (const auto& [name, on] : state.lights_on) {
+    mix(std::hash<std::string>{}(name));
+    mix(on ? 1 : 2);
+  }
+  return key;
+}
+
+struct RobotRun {
+  std::vector<std::pair<double, robot::JointVector>> reference;  // what the operator commanded
+  std::vector<std::pair<double, robot::JointVector>> truth;      // what the arm did
+  std::vector<robot::TaskEvent> events;
+};
+
+// The site's arm: still for `preroll` seconds, then the first disassembly step, then still until `until`.
+Result<RobotRun> RunRobot(const model::Scene& scene, double preroll, double until) {
+  const model::SceneState initial = scene.InitialState();
+  PRESIGHT_ASSIGN_OR_RETURN(const Rigid3 world_from_base, scene.WorldFrom("robot.base", initial));
+  robot::Puma560 puma(scene.robot.parameters);
+  puma.set_world_from_base(world_from_base);
+
+  RobotRun run;
+  robot::SimulatedArmOptions options = robot::SimulatedArmOptions::ForRobot(puma);
+  double next_sample = 0.0;
+  options.simulation.observer = [&](SiteTime time, const robot::JointVector& reference,
+                                    const robot::JointVector& truth) {
+    const double t = Seconds(time);
+    if (t + 1e-9 < next_sample) return;
+    run.reference.emplace_back(t, reference);
+    run.truth.emplace_back(t, truth);
+    next_sample = t + kSamplePeriod;
+  };
+  PRESIGHT_ASSIGN_OR_RETURN(auto arm, robot::SimulatedRobotArm::Create(puma, scene.robot.initial_q, options));
+  arm->Wait(FromSeconds(preroll));
+
+  PRESIGHT_ASSIGN_OR_RETURN(const robot::TaughtPositions vias, robot::DefaultDisassemblyVias(puma));
+  robot::DisassemblyOptions task_options;
+  task_options.moves.joint_speed = 0.9;
+  task_options.moves.line_speed = 0.6;
+  task_options.moves.acceleration = 0.9;
+  robot::DisassemblyTask::Callbacks callbacks;
+  callbacks.events = [&](const robot::TaskEvent& event) { run.events.push_back(event); };
+  PRESIGHT_ASSIGN_OR_RETURN(auto task, robot::DisassemblyTask::Create(*arm, vias, task_options, callbacks));
+  PRESIGHT_TRY(task->RunStep());
+  const double end = Seconds(arm->now());
+  if (end < until) arm->Wait(FromSeconds(until - end));
+  return run;
+}
+
+// The sensor head's scripted pan sweep [rad] around its initial value.
+double HeadPan(double initial, double t) {
+  return initial + DegToRad(4.0) * std::sin(2.0 * kPi * t / 12.0);
+}
+
+// The operator's head around the sensor head's left camera (camera frame: x right, y down, z forward).
+Rigid3 HeadOffset(double t, double scale) {
+  const Eigen::Vector3d shift(0.05 * std::sin(2.0 * kPi * t / 6.0), 0.025 * std::sin(2.0 * kPi * t / 4.3),
+                              0.04 * std::sin(2.0 * kPi * t / 7.0));
+  const double yaw = DegToRad(2.5) * std::sin(2.0 * kPi * t / 5.0);
+  const double pitch = DegToRad(1.5) * std::sin(2.0 * kPi * t / 6.5);
+  const Eigen::Quaterniond turn(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()));
+  return Rigid3(Eigen::Quaterniond::Identity().slerp(std::min(scale, 1.0), turn), scale * shift);
+}
+
+// The display camera: the source camera's view at the display's size (same field of view across,
+// centred crop or extension vertically), pinhole.
+CameraModel DisplayCamera(const CameraModel& camera, int width, int height) {
+  const double s = static_cast<double>(width) / camera.width;
+  CameraModel display;
+  display.width = width;
+  display.height = height;
+  display.fx = camera.fx * s;
+  display.fy = camera.fy * s;
+  display.cx = (camera.cx + 0.5) * s - 0.5;
+  display.cy = (camera.cy + 0.5) * s - 0.5 - (camera.height * s - height) / 2.0;
+  return display;
+}
+
+double Percentile(std::vector<double> values, double p) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const double at = p * static_cast<double>(values.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(at));
+  const std::size_t hi = std::min(lo + 1, values.size() - 1);
+  return values[lo] + (at - lo) * (values[hi] - values[lo]);
+}
+
+Result<MethodScore> Score(const Image& image, const Image& truth, double untextured) {
+  MethodScore score;
+  PRESIGHT_ASSIGN_OR_RETURN(score.psnr_db, Psnr(image, truth));
+  PRESIGHT_ASSIGN_OR_RETURN(const SsimResult ssim, Ssim(image, truth));
+  score.ssim = ssim.ssim;
+  score.untextured_fraction = untextured;
+  return score;
+}
+
+double UntexturedFraction(const Mask& valid) {
+  const double total = static_cast<double>(valid.width()) * valid.height();
+  return total > 0.0 ? 1.0 - static_cast<double>(valid.CountValid()) / total : 0.0;
+}
+
+struct SiteImage {
+  double time = 0.0;
+  std::vector<uint8_t> jpeg;
+  Rigid3 world_from_camera;
+  robot::JointVector joints = robot::JointVector::Zero();
+  std::optional<Image> decoded;
+};
+
+struct Operator {
+  double round_trip = 0.0;
+  std::unique_ptr<predict::PredictiveDisplay> display;
+  std::unique_ptr<transport::DelayLine<int>> link;
+  std::vector<std::pair<double, int>> pending;  // (usable from t_p, site image index)
+  int newest = -1;
+  RoundTripResult result;
+  std::vector<double> frame_ms;
+};
+
+}  // namespace
+
+const char* MethodName(Method method) {
+  switch (method) {
+    case Method::kD0: return "D0";
+    case Method::kD1: return "D1";
+    case Method::kD2: return "D2";
+    case Method::kPresight: return "presight";
+  }
+  return "?";
+}
+
+Status SessionConfig::Validate() const {
+  auto positive = [](double v, const char* name) -> Status {
+    if (!std::isfinite(v) || v <= 0.0) {
+      return Error(ErrorCode::kInvalidArgument,
+                   StringPrintf("session: %s must be a positive number, got %s", name, FormatShortest(v).c_str()));
+    }
+    return OkStatus();
+  };
+  PRESIGHT_TRY(positive(duration, "duration"));
+  PRESIGHT_TRY(positive(image_rate, "image_rate"));
+  PRESIGHT_TRY(positive(eval_rate, "eval_rate"));
+  if (round_trips.empty()) return Error(ErrorCode::kInvalidArgument, "session: no round trip to evaluate");
+  for (double rt : round_trips) PRESIGHT_TRY(positive(rt, "round trip"));
+  if (!std::isfinite(jitter) || jitter < 0.0 || !std::isfinite(bandwidth_bps) || bandwidth_bps < 0.0) {
+    return Error(ErrorCode::kInvalidArgument, "session: jitter and bandwidth must be finite and >= 0");
+  }
+  if (display_width < 16 || display_height < 16 || display_width > 8192 || display_height > 8192) {
+    return Error(ErrorCode::kInvalidArgument,
+                 StringPrintf("session: display size %dx%d must be within 16..8192", display_width, display_height));
+  }
+  if (jpeg_quality < 1 || jpeg_quality > 100) {
+    return Error(ErrorCode::kInvalidArgument, StringPrintf("session: jpeg_quality %d must be in 1..100", jpeg_quality));
+  }
+  if (!std::isfinite(head_motion) || head_motion < 0.0) {
+    return Error(ErrorCode::kInvalidArgument, "session: head_motion must be >= 0");
+  }
+  if (truth_samples_per_pixel < 1 || sample_frames < 0) {
+    return Error(ErrorCode::kInvalidArgument, "session: truth_samples_per_pixel >= 1 and sample_frames >= 0 required");
+  }
+  if (inject_pose_errors) PRESIGHT_TRY(pose_errors.Validate());
+  return OkStatus();
+}
+
+Result<SessionResult> RunSession(const SessionConfig& config, const SessionProgress& progress) {
+  PRESIGHT_TRY(config.Validate());
+  const Stopwatch wall;
+  SessionResult result;
+  result.config = config;
+
+  PRESIGHT_ASSIGN_OR_RETURN(const model::Scene truth_scene, model::LoadSceneArgument(config.scene));
+  const model::SceneState initial = truth_scene.InitialState();
+  const auto pan_it = initial.variables.find("head.pan");
+  const bool has_pan = pan_it != initial.variables.end();
+  const double pan0 = has_pan ? pan_it->second : 0.0;
+  const model::CameraSpec* left = nullptr;
+  for (const model::CameraSpec& c : truth_scene.cameras) {
+    if (c.name == "left") left = &c;
+  }
+  if (left == nullptr && !truth_scene.cameras.empty()) left = &truth_scene.cameras.front();
+  if (left == nullptr) return Error(ErrorCode::kInvalidArgument, "session: the scene has no camera");
+
+  // Site: the robot first, then the world over time.
+  const double max_round_trip = *std::max_element(config.round_trips.begin(), config.round_trips.end());
+  const double preroll = max_round_trip + 2.0 / config.image_rate + 0.3;
+  const double end = preroll + config.duration;
+  PRESIGHT_ASSIGN_OR_RETURN(const RobotRun run, RunRobot(truth_scene, preroll, end + 0.1));
+  model::WorldTimeline truth_timeline(truth_scene);
+  for (const auto& [t, q] : run.truth) PRESIGHT_TRY(truth_timeline.AddRobotState(t, q));
+  for (const robot::TaskEvent& e : run.events) {
+    PRESIGHT_TRY(truth_timeline.AddTaskEvent(e));
+    result.events.push_back(robot::DescribeEvent(e));
+  }
+  auto truth_state = [&](double t) -> Result<model::SceneState> {
+    PRESIGHT_ASSIGN_OR_RETURN(model::SceneState state, truth_timeline.StateAt(t));
+    if (has_pan) state.variables["head.pan"] = HeadPan(pan0, t);
+    return state;
+  };
+
+  // Operator: the local model and a display per round trip, on one headless context.
+  model::Scene local_scene = truth_scene;
+  if (config.inject_pose_errors) {
+    PRESIGHT_ASSIGN_OR_RETURN(predict::LocalModel local, predict::MakeLocalModel(truth_scene, config.pose_errors));
+    local_scene = std::move(local.scene);
+    result.pose_errors = std::move(local.errors);
+  }
+  PRESIGHT_ASSIGN_OR_RETURN(auto context, render::EglContext::CreateHeadless());
+  PRESIGHT_TRY(context->MakeCurrent());
+  result.renderer = context->info().renderer;
+  std::vector<Operator> operators(config.round_trips.size());
+  for (std::size_t i = 0; i < operators.size(); ++i) {
+    Operator& op = operators[i];
+    op.round_trip = config.round_trips[i];
+    op.result.round_trip = op.round_trip;
+    PRESIGHT_ASSIGN_OR_RETURN(op.display, predict::PredictiveDisplay::Create(local_scene));
+    for (const auto& [t, q] : run.reference) PRESIGHT_TRY(op.display->AddCommandedJoints(t, q));
+    for (const robot::TaskEvent& e : run.events) {
+      // The operator's program causes the same events; objects the station does not know are skipped.
+      if (local_scene.FindObject(e.object) >= 0) PRESIGHT_TRY(op.display->AddTaskEvent(e));
+    }
+    transport::LinkConfig link;
+    link.delay_s = op.round_trip / 2.0;
+    link.jitter_s = config.jitter;
+    link.bandwidth_bps = config.bandwidth_bps;
+    link.seed = config.seed + i;
+    op.link = std::make_unique<transport::DelayLine<int>>(link);
+  }
+
+  const CameraModel display_camera = DisplayCamera(left->model, config.display_width, config.display_height);
+  PRESIGHT_ASSIGN_OR_RETURN(auto target, render::RenderTarget::Create(config.display_width, config.display_height));
+  PRESIGHT_ASSIGN_OR_RETURN(auto reprojection_target,
+                            render::RenderTarget::Create(config.display_width, config.display_height));
+
+  // One simulator for the site's camera and the truth, so that they share the lighting cache.
+  sim::RenderOptions site_options;
+  site_options.seed = config.seed;
+  site_options.lighting = SessionLighting();
+  sim::RenderOptions truth_options = site_options;
+  truth_options.noise = false;
+  truth_options.samples_per_pixel = config.truth_samples_per_pixel;
+  sim::Renderer world(site_options);
+  auto events_until = [&run](double t) {
+    return static_cast<std::size_t>(std::count_if(run.events.begin(), run.events.end(),
+                                                  [t](const robot::TaskEvent& e) { return Seconds(e.time) <= t; }));
+  };
+
+  std::vector<SiteImage> images;
+  int next_image = 0;
+  const int frame_count = std::max(1, static_cast<int>(std::floor(config.duration * config.eval_rate + 1e-9)) + 1);
+  std::vector<int> sample_indices;
+  for (int k = 0; k < config.sample_frames; ++k) {
+    sample_indices.push_back(std::min(frame_count - 1, (k + 1) * frame_count / (config.sample_frames + 1)));
+  }
+
+  for (int frame = 0; frame < frame_count; ++frame) {
+    const double t_p = preroll + frame / config.eval_rate;
+
+    // The site sends every image taken up to now.
+    for (;;) {
+      const double t_r = next_image / config.image_rate;
+      if (t_r > t_p + 1e-9) break;
+      PRESIGHT_ASSIGN_OR_RETURN(const model::SceneState state, truth_state(t_r));
+      PRESIGHT_ASSIGN_OR_RETURN(model::SceneSnapshot snapshot, truth_scene.Snapshot(state));
+      snapshot.lighting_key = SessionLightingKey(t_r, state, events_until(t_r));
+      world.SetOptions(site_options);
+      PRESIGHT_ASSIGN_OR_RETURN(const sim::CameraFrame shot, world.RenderCamera(snapshot, left->name));
+      SiteImage image;
+      image.time = t_r;
+      PRESIGHT_ASSIGN_OR_RETURN(image.jpeg, EncodeJpeg(shot.image, config.jpeg_quality));
+      image.world_from_camera = shot.world_from_camera;
+      image.joints = state.robot_q;
+      const int index = static_cast<int>(images.size());
+      images.push_back(std::move(image));
+      for (Operator& op : operators) {
+        ++op.result.images_sent;
+        const transport::PacketFate fate = op.link->Send(t_r, index, images[index].jpeg.size() + 200);
+        if (fate.kind != transport::PacketFate::Kind::kDelivered) ++op.result.images_lost;
+      }
+      ++next_image;
+    }
+
+    // Each operator takes what has arrived.
+    for (Operator& op : operators) {
+      for (auto& [arrival, index] : op.link->Receive(t_p - op.round_trip / 2.0)) {
+        SiteImage& image = images[index];
+        if (index <= op.newest) continue;  // never go back to an older image
+        if (!image.decoded) {
+          PRESIGHT_ASSIGN_OR_RETURN(Image decoded, DecodeJpeg(image.jpeg));
+          image.decoded = std::move(decoded);
+        }
+        predict::ReceivedImage received;
+        received.time = image.time;
+        received.image = *image.decoded;
+        received.camera = left->model;
+        received.world_from_camera = image.world_from_camera;
+        received.joints = image.joints;
+        PRESIGHT_ASSIGN_OR_RETURN(const predict::ReceiveResult got, op.display->Receive(received));
+        if (got.accuracy) op.result.accuracy.push_back(*got.accuracy);
+        op.newest = index;
+        ++op.result.images_received;
+      }
+    }
+
+    // The truth from the display camera.
+    PRESIGHT_ASSIGN_OR_RETURN(const model::SceneState state, truth_state(t_p));
+    PRESIGHT_ASSIGN_OR_RETURN(model::SceneSnapshot snapshot, truth_scene.Snapshot(state));
+    snapshot.lighting_key = SessionLightingKey(t_p, state, events_until(t_p));
+    const model::PosedCamera* sensor = snapshot.FindCamera(left->name);
+    PRESIGHT_CHECK(sensor != nullptr);
+    model::PosedCamera view_camera = *sensor;
+    view_camera.spec.model = display_camera;
+    view_camera.spec.effects.noise_sigma = 0.0;
+    view_camera.world_from_camera = sensor->world_from_camera * HeadOffset(t_p - preroll, config.head_motion);
+    world.SetOptions(truth_options);
+    PRESIGHT_ASSIGN_OR_RETURN(const sim::CameraFrame truth, world.RenderCamera(snapshot, view_camera));
+    render::RenderCamera view;
+    view.model = display_camera;
+    view.world_from_camera = view_camera.world_from_camera;
+
+    for (std::size_t o = 0; o < operators.size(); ++o) {
+      Operator& op = operators[o];
+      FrameRecord record;
+      record.t_p = t_p;
+      record.image_time = op.newest >= 0 ? images[op.newest].time : std::nan("");
+      std::array<Image, kMethodCount> shown;
+      // presight, timed to the finished frame.
+      const Stopwatch draw;
+      PRESIGHT_TRY(op.display->Render(t_p, view, *target));
+      render::FinishGpu();
+      record.presight_ms = 1e3 * draw.ElapsedSeconds();
+      op.frame_ms.push_back(record.presight_ms);
+      PRESIGHT_ASSIGN_OR_RETURN(shown[3], target->ReadColour());
+      PRESIGHT_ASSIGN_OR_RETURN(const Mask presight_textured, target->ReadTexturedMask());
+      PRESIGHT_ASSIGN_OR_RETURN(record.scores[3], Score(shown[3], truth.image, UntexturedFraction(presight_textured)));
+      if (op.newest >= 0) {
+        const SiteImage& newest = images[op.newest];
+        PRESIGHT_ASSIGN_OR_RETURN(const predict::BaselineImage d0,
+                                  predict::DelayedVideo(*newest.decoded, left->model, display_camera));
+        PRESIGHT_ASSIGN_OR_RETURN(const predict::BaselineImage d1,
+                                  predict::RotationReprojection(*newest.decoded, left->model, newest.world_from_camera,
+                                                                display_camera, view.world_from_camera));
+        PRESIGHT_TRY(op.display->RenderDepthReprojection(view, *reprojection_target));
+        PRESIGHT_ASSIGN_OR_RETURN(shown[2], reprojection_target->ReadColour());
+        PRESIGHT_ASSIGN_OR_RETURN(const Mask d2_textured, reprojection_target->ReadTexturedMask());
+        shown[0] = d0.image;
+        shown[1] = d1.image;
+        PRESIGHT_ASSIGN_OR_RETURN(record.scores[0], Score(shown[0], truth.image, UntexturedFraction(d0.valid)));
+        PRESIGHT_ASSIGN_OR_RETURN(record.scores[1], Score(shown[1], truth.image, UntexturedFraction(d1.valid)));
+        PRESIGHT_ASSIGN_OR_RETURN(record.scores[2], Score(shown[2], truth.image, UntexturedFraction(d2_textured)));
+      } else {
+        // Nothing received yet: every baseline shows black.
+        for (int m = 0; m < 3; ++m) {
+          shown[m] = Image(config.display_width, config.display_height, PixelFormat::kRgb8);
+          shown[m].mat().setTo(0);
+          PRESIGHT_ASSIGN_OR_RETURN(record.scores[m], Score(shown[m], truth.image, 1.0));
+        }
+      }
+      if (o == 0 && std::find(sample_indices.begin(), sample_indices.end(), frame) != sample_indices.end()) {
+        SampleFrame sample;
+        sample.t_p = t_p;
+        sample.truth = truth.image;
+        sample.methods = shown;
+        result.samples.push_back(std::move(sample));
+      }
+      op.result.frames.push_back(record);
+    }
+    if (progress) progress(frame + 1, frame_count);
+  }
+
+  // Means and frame times.
+  for (Operator& op : operators) {
+    for (int m = 0; m < kMethodCount; ++m) {
+      MethodScore mean;
+      int finite = 0;
+      double psnr_sum = 0.0;
+      for (const FrameRecord& f : op.result.frames) {
+        const MethodScore& s = f.scores[m];
+        if (std::isfinite(s.psnr_db)) {
+          psnr_sum += s.psnr_db;
+          ++finite;
+        }
+        mean.ssim += s.ssim;
+        mean.untextured_fraction += s.untextured_fraction;
+      }
+      const double n = static_cast<double>(std::max<std::size_t>(op.result.frames.size(), 1));
+      mean.psnr_db = finite > 0 ? psnr_sum / finite : 0.0;
+      mean.ssim /= n;
+      mean.untextured_fraction /= n;
+      op.result.mean[m] = mean;
+    }
+    op.result.frame_ms_p50 = Percentile(op.frame_ms, 0.5);
+    op.result.frame_ms_p99 = Percentile(op.frame_ms, 0.99);
+    result.round_trips.push_back(std::move(op.result));
+  }
+
+  // The baseline of the frame-time target: a full-screen textured quad at the display size.
+  {
+    PRESIGHT_ASSIGN_OR_RETURN(auto quad, render::SceneRenderer::Create());
+    Image picture(config.display_width, config.display_height, PixelFormat::kRgb8);
+    cv::randu(picture.mat(), 0, 255);
+    PRESIGHT_TRY(quad->SetImage(picture));
+    std::vector<double> ms;
+    for (int i = 0; i < 30; ++i) {
+      const Stopwatch draw;
+      PRESIGHT_TRY(quad->DrawImage(*target));
+      render::FinishGpu();
+      if (i >= 5) ms.push_back(1e3 * draw.ElapsedSeconds());
+    }
+    result.quad_ms_p50 = Percentile(ms, 0.5);
+  }
+  result.wall_seconds = wall.ElapsedSeconds();
+  return result;
+}
+
+}  // namespace presight::eval

@@ -1,0 +1,113 @@
+// A closed-loop session of site, link and operator in one process, compared frame by frame with the
+// simulator's truth: the harness behind `presight demo` and `presight eval`.
+//
+// Time is the site's clock [s]. The operator's display predicts the instant t_p at which its current
+// commands take effect at the site, so a command needs no correction for the uplink; the images come
+// back through an emulated downlink (transport/link_emulator.h: delay = round trip / 2, jitter,
+// bandwidth, JPEG-coded frames), and an image taken at t_r is usable for prediction from
+// t_p = arrival + round trip / 2. Every image is therefore at least one round trip old when it is used.
+//
+// The session:
+//   site      the simulated work cell (sim::Renderer, Embree) with the robot's control stack
+//             (robot::SimulatedRobotArm) running one disassembly step ("remove bolt 1": the gator grip
+//             from the rack, to the bolt, unscrew, lift off, back) after a still pre-roll; the sensor
+//             head's pan follows a slow scripted sweep; the left camera sends images at image_rate.
+//   operator  presight's PredictiveDisplay on the local model (the scene with pose errors injected),
+//             fed the commanded joint trajectory and the task events of the operator's program, and
+//             the images and joint states as they arrive; the operator's head moves the display
+//             camera (head_motion) around the sensor head's left camera.
+//   truth     for each evaluated frame, the simulator's image from the display camera at t_p with the
+//             true robot state (no camera noise).
+//   methods   D0, D1, D2 (predict/baselines.h) and presight, each scored against the truth (PSNR and
+//             SSIM over all pixels; untextured fraction = pixels no image coloured).
+// Several round trips can be evaluated in one run: the site, its images and the truth are shared, and
+// each round trip has its own link and display.
+#pragma once
+
+#include <array>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "presight/image/image.h"
+#include "presight/predict/accuracy_monitor.h"
+#include "presight/predict/local_model.h"
+#include "presight/util/status.h"
+
+namespace presight::eval {
+
+enum class Method { kD0 = 0, kD1 = 1, kD2 = 2, kPresight = 3 };
+inline constexpr int kMethodCount = 4;
+const char* MethodName(Method method);  // "D0", "D1", "D2", "presight"
+
+struct SessionConfig {
+  std::string scene = "workcell";           // built-in name or YAML path
+  double duration = 20.0;                   // [s] evaluated display time
+  std::vector<double> round_trips = {1.0};  // [s]; the first is the main one (sample frames, frame times)
+  double jitter = 0.0;                      // [s] one-way jitter (standard deviation)
+  double bandwidth_bps = 20e6;              // downlink [bit/s]; 0 = unlimited
+  double image_rate = 10.0;                 // [Hz] camera images sent by the site
+  int jpeg_quality = 85;
+  double eval_rate = 5.0;  // [Hz] display frames compared with the truth
+  int display_width = 1280;
+  int display_height = 720;
+  double head_motion = 1.0;  // scale of the operator's head motion (0 = still)
+  bool inject_pose_errors = true;
+  predict::PoseErrorOptions pose_errors;
+  int truth_samples_per_pixel = 1;
+  int sample_frames = 3;  // frames kept as images for the report (main round trip)
+  uint64_t seed = 1;
+
+  Status Validate() const;
+};
+
+struct MethodScore {
+  double psnr_db = 0.0;
+  double ssim = 0.0;
+  double untextured_fraction = 0.0;
+};
+
+struct FrameRecord {
+  double t_p = 0.0;         // [s] site time predicted
+  double image_time = 0.0;  // [s] t_r of the newest usable image (NaN before the first)
+  std::array<MethodScore, kMethodCount> scores;
+  double presight_ms = 0.0;  // the display's draw time for this frame (GPU finished)
+};
+
+struct SampleFrame {
+  double t_p = 0.0;
+  Image truth;
+  std::array<Image, kMethodCount> methods;
+};
+
+struct RoundTripResult {
+  double round_trip = 0.0;
+  std::vector<FrameRecord> frames;
+  std::array<MethodScore, kMethodCount> mean;  // over frames
+  double frame_ms_p50 = 0.0;
+  double frame_ms_p99 = 0.0;
+  std::vector<predict::AccuracyReport> accuracy;  // one per image the display received (after the first)
+  int images_sent = 0;
+  int images_received = 0;
+  int images_lost = 0;
+};
+
+struct SessionResult {
+  SessionConfig config;
+  std::vector<RoundTripResult> round_trips;  // in config order
+  std::vector<SampleFrame> samples;          // main round trip
+  std::vector<predict::InjectedPoseError> pose_errors;
+  std::vector<std::string> events;  // the site's task events, described
+  double quad_ms_p50 = 0.0;         // a full-screen textured quad at the display size, same context
+  std::string renderer;             // the OpenGL renderer string
+  double wall_seconds = 0.0;
+};
+
+// Called with (frames done, frames total).
+using SessionProgress = std::function<void(int, int)>;
+
+// Runs the session. Errors: invalid configuration, an unknown scene, no OpenGL context, a robot task
+// that fails.
+Result<SessionResult> RunSession(const SessionConfig& config, const SessionProgress& progress = {});
+
+}  // namespace presight::eval
