@@ -19,4 +19,9 @@ presight_add_test(sim_cli_test SRCS sim_cli_test.cc run_command.cc
                   DEPS presight::util presight::image nlohmann_json::nlohmann_json TIMEOUT 600)
 target_compile_definitions(sim_cli_test PRIVATE PRESIGHT_EXECUTABLE="$<TARGET_FILE:presight>")
 add_dependencies(sim_cli_test presight)
+# Calibration end to end on images rendered by the simulator, against its ground truth.
+presight_add_test(calib_sim_test SRCS calib_sim_test.cc
+                  DEPS presight::calib presight::sim presight::model presight::geometry presight::image presight::robot
+                       opencv_calib3d opencv_imgproc
+                  LABELS sim TIMEOUT 600)
 presight_add_test(transport_multiprocess_test SRCS transport_multiprocess_test.cc DEPS presight::transport TIMEOUT 300)
