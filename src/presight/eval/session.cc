@@ -173,6 +173,12 @@ struct Operator {
 
 }  // namespace
 
+predict::PoseErrorOptions DefaultPoseErrors() {
+  predict::PoseErrorOptions options;
+  options.objects = {"motor", "container", "valve_1"};
+  return options;
+}
+
 const char* MethodName(Method method) {
   switch (method) {
     case Method::kD0: return "D0";

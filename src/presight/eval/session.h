@@ -40,6 +40,9 @@ enum class Method { kD0 = 0, kD1 = 1, kD2 = 2, kPresight = 3 };
 inline constexpr int kMethodCount = 4;
 const char* MethodName(Method method);  // "D0", "D1", "D2", "presight"
 
+// Pose errors on the motor (with its cap and bolts), the bolt container and the valve.
+predict::PoseErrorOptions DefaultPoseErrors();
+
 struct SessionConfig {
   std::string scene = "workcell";           // built-in name or YAML path
   double duration = 20.0;                   // [s] evaluated display time
@@ -53,7 +56,9 @@ struct SessionConfig {
   int display_height = 720;
   double head_motion = 1.0;  // scale of the operator's head motion (0 = still)
   bool inject_pose_errors = true;
-  predict::PoseErrorOptions pose_errors;
+  // The objects the station located by virtualization carry the seeds' pose errors (1-3 cm, 1-2 deg);
+  // the room, the table, the rack and the sensor head are surveyed fixtures and carry none.
+  predict::PoseErrorOptions pose_errors = DefaultPoseErrors();
   int truth_samples_per_pixel = 1;
   int sample_frames = 3;  // frames kept as images for the report (main round trip)
   uint64_t seed = 1;
