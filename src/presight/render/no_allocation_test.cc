@@ -1,86 +1,17 @@
 // The per-frame path of the rasterizer (DrawModel, DrawProjective, DrawImage) must not allocate once the
 // meshes, textures and sources are resident. This test binary replaces the global C++ allocation
-// functions with counting ones (the driver's own C allocations are not counted: they are the driver's).
+// functions with counting ones (testing/allocation_counter.h; the driver's own C allocations are not counted: they are
+// the driver's).
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <atomic>
-#include <cstdlib>
 #include <memory>
-#include <new>
 #include <numbers>
 
 #include "presight/model/mesh.h"
 #include "presight/render/egl_context.h"
 #include "presight/render/scene_renderer.h"
-
-namespace {
-
-std::atomic<bool> g_counting{false};
-std::atomic<int64_t> g_allocations{0};
-
-void* Allocate(std::size_t size, std::size_t alignment) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (size == 0) size = 1;
-  void* p = alignment > alignof(std::max_align_t)
-                ? std::aligned_alloc(alignment, (size + alignment - 1) / alignment * alignment)
-                : std::malloc(size);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-
-}  // namespace
-
-void* operator new(std::size_t size) {
-  return Allocate(size, 0);
-}
-void* operator new[](std::size_t size) {
-  return Allocate(size, 0);
-}
-void* operator new(std::size_t size, std::align_val_t alignment) {
-  return Allocate(size, static_cast<std::size_t>(alignment));
-}
-void* operator new[](std::size_t size, std::align_val_t alignment) {
-  return Allocate(size, static_cast<std::size_t>(alignment));
-}
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return Allocate(size, 0);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return Allocate(size, 0);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
+#include "presight/testing/allocation_counter.h"
 
 namespace presight::render {
 namespace {
@@ -135,11 +66,10 @@ TEST(SceneRenderer, FramesAllocateNothingAfterWarmUp) {
     EXPECT_TRUE(renderer.DrawImage(target).ok());
   };
   for (int i = 0; i < 3; ++i) frame();  // warm-up: uploads and reserved storage
-  g_allocations = 0;
-  g_counting = true;
-  for (int i = 0; i < 20; ++i) frame();
-  g_counting = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  EXPECT_EQ(testing::AllocationsDuring([&] {
+              for (int i = 0; i < 20; ++i) frame();
+            }),
+            0);
 }
 
 }  // namespace

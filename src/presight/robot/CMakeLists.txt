@@ -36,7 +36,7 @@ presight_add_test(robot_robot_arm_test SRCS robot_arm_test.cc DEPS presight::rob
 presight_add_test(robot_setpoint_test SRCS setpoint_test.cc DEPS presight::robot)
 presight_add_test(robot_safety_test SRCS safety_test.cc DEPS presight::robot)
 presight_add_test(robot_control_loop_test SRCS control_loop_test.cc DEPS presight::robot)
-presight_add_test(robot_no_allocation_test SRCS no_allocation_test.cc DEPS presight::robot)
+presight_add_test(robot_no_allocation_test SRCS no_allocation_test.cc DEPS presight::robot presight::testing_allocation)
 presight_add_test(robot_taught_positions_test SRCS taught_positions_test.cc DEPS presight::robot)
 presight_add_test(robot_teach_pendant_test SRCS teach_pendant_test.cc DEPS presight::robot)
 presight_add_test(robot_encoder_calibration_test SRCS encoder_calibration_test.cc DEPS presight::robot)

@@ -1,107 +1,35 @@
 // The per-cycle path of the joint control (sensor read, controller update, torque write, plant
 // integration, setpoint submission and safety checks) must not allocate. This test binary replaces the
-// global allocation functions with counting ones and counts what happens during many control cycles.
+// global allocation functions with counting ones (testing/allocation_counter.h) and counts what happens
+// during many control cycles.
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
-#include <cstdlib>
 #include <memory>
-#include <new>
 #include <thread>
 
 #include "presight/robot/control_loop.h"
 #include "presight/robot/simulation.h"
 #include "presight/robot/trajectory.h"
-
-namespace {
-
-std::atomic<bool> g_counting{false};
-std::atomic<int64_t> g_allocations{0};
-
-void* Allocate(std::size_t size, std::size_t alignment) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (size == 0) size = 1;
-  void* p = alignment > alignof(std::max_align_t)
-                ? std::aligned_alloc(alignment, (size + alignment - 1) / alignment * alignment)
-                : std::malloc(size);
-  if (p == nullptr) throw std::bad_alloc();
-  return p;
-}
-
-}  // namespace
-
-void* operator new(std::size_t size) {
-  return Allocate(size, 0);
-}
-void* operator new[](std::size_t size) {
-  return Allocate(size, 0);
-}
-void* operator new(std::size_t size, std::align_val_t alignment) {
-  return Allocate(size, static_cast<std::size_t>(alignment));
-}
-void* operator new[](std::size_t size, std::align_val_t alignment) {
-  return Allocate(size, static_cast<std::size_t>(alignment));
-}
-void* operator new(std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return Allocate(size, 0);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void* operator new[](std::size_t size, const std::nothrow_t&) noexcept {
-  try {
-    return Allocate(size, 0);
-  } catch (...) {
-    return nullptr;
-  }
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
-  std::free(p);
-}
+#include "presight/testing/allocation_counter.h"
 
 namespace presight::robot {
 namespace {
 
-// Counts the allocations made while `body` runs.
-template <typename F>
-int64_t AllocationsDuring(F&& body) {
-  g_allocations.store(0);
-  g_counting.store(true);
-  body();
-  g_counting.store(false);
-  return g_allocations.load();
-}
+using testing::AllocationsDuring;
 
 TEST(NoAllocation, CountingWorks) {
   // Guards the test itself: an allocation in the window is seen.
+  // The pointer escapes through a volatile, so that the compiler may not elide the new/delete pair.
+  static int* volatile escaped = nullptr;
   const int64_t count = AllocationsDuring([] {
     auto p = std::make_unique<int>(3);
+    escaped = p.get();
     ::testing::StaticAssertTypeEq<decltype(p), std::unique_ptr<int>>();
   });
+  EXPECT_NE(escaped, nullptr);  // the body ran
+  escaped = nullptr;
   EXPECT_EQ(count, 1);
 }
 
