@@ -6,6 +6,7 @@
 #include <numbers>
 #include <string>
 
+#include "presight/image/colour.h"
 #include "presight/util/text.h"
 
 namespace presight::model {
@@ -270,15 +271,11 @@ Result<Image> MakeProceduralTexture(const ProceduralTextureOptions& options) {
   return image;
 }
 
-float SrgbToLinearValue(float encoded) {
-  return encoded <= 0.04045f ? encoded / 12.92f : std::pow((encoded + 0.055f) / 1.055f, 2.4f);
-}
-
 Eigen::Vector3f MeanLinearColour(const Image& srgb) {
   PRESIGHT_CHECK(srgb.format() == PixelFormat::kRgb8, "MeanLinearColour needs an rgb8 image");
   if (srgb.empty()) return Eigen::Vector3f::Zero();
   std::array<float, 256> table;
-  for (int i = 0; i < 256; ++i) table[i] = SrgbToLinearValue(static_cast<float>(i) / 255.0f);
+  for (int i = 0; i < 256; ++i) table[i] = SrgbToLinear(static_cast<float>(i) / 255.0f);
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   for (int y = 0; y < srgb.height(); ++y) {
     const cv::Vec3b* row = srgb.Row<cv::Vec3b>(y);

@@ -46,8 +46,6 @@ struct ProceduralTextureOptions {
 // The texture image (kRgb8, sRGB). Errors (kInvalidArgument) name the bad option.
 Result<Image> MakeProceduralTexture(const ProceduralTextureOptions& options);
 
-// sRGB decoding of one value in [0, 1] (IEC 61966-2-1).
-float SrgbToLinearValue(float encoded);
 // The mean linear reflectance of an sRGB kRgb8 image (each pixel decoded, then averaged).
 Eigen::Vector3f MeanLinearColour(const Image& srgb);
 

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "presight/geometry/rotation.h"
+#include "presight/image/colour.h"
 #include "presight/image/image_io.h"
 #include "presight/model/procedural_texture.h"
 #include "presight/model/scene.h"
@@ -165,7 +166,7 @@ class Loader {
     }
     if (node.Has("albedo_srgb")) {
       PRESIGHT_ASSIGN_OR_RETURN(const Eigen::Vector3f srgb, ColourOr(node, "albedo_srgb", m.albedo));
-      for (int i = 0; i < 3; ++i) m.albedo[i] = SrgbToLinearValue(srgb[i]);
+      for (int i = 0; i < 3; ++i) m.albedo[i] = SrgbToLinear(srgb[i]);
       PRESIGHT_TRY(CheckUnitRange(node, "albedo_srgb", srgb));
     } else {
       PRESIGHT_ASSIGN_OR_RETURN(m.albedo, ColourOr(node, "albedo", m.albedo));

@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "presight/geometry/rotation.h"
+#include "presight/image/colour.h"
 #include "presight/model/procedural_texture.h"
 #include "presight/robot/disassembly.h"
 #include "presight/robot/tool.h"
@@ -43,7 +44,7 @@ Rigid3 Facing(const Vector3d& centre, const Vector3d& normal, const Vector3d& up
 }
 
 Vector3f Linear(const Vector3f& srgb) {
-  return Vector3f(SrgbToLinearValue(srgb.x()), SrgbToLinearValue(srgb.y()), SrgbToLinearValue(srgb.z()));
+  return Vector3f(SrgbToLinear(srgb.x()), SrgbToLinear(srgb.y()), SrgbToLinear(srgb.z()));
 }
 
 // Builds a scene: materials, textures, objects and parts with ids in order.

@@ -15,15 +15,12 @@
 #include <memory>
 #include <vector>
 
+#include "presight/image/colour.h"
 #include "presight/model/scene.h"
 #include "presight/sim/embree_scene.h"
 #include "presight/sim/sample_random.h"
 
 namespace presight::sim {
-
-// sRGB decoding and encoding of one value in [0, 1].
-float SrgbToLinear(float encoded);
-float LinearToSrgb(float linear);
 
 // The scene's textures decoded to linear reflectance, sampled bilinearly with wrap-around.
 class LinearTextures {
