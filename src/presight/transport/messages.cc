@@ -201,4 +201,18 @@ Status Validate(const AccuracyMessage& message) {
   return OkStatus();
 }
 
+Status Validate(const ImageReceiptMessage& message) {
+  if (message.received_time < message.image_time) {
+    return Invalid("ImageReceipt", fmt::format("received at {} ns, before the image was taken ({} ns)",
+                                               message.received_time.time_since_epoch().count(),
+                                               message.image_time.time_since_epoch().count()));
+  }
+  return OkStatus();
+}
+
+Status Validate(const SiteStatusMessage& message) {
+  if (message.mode.empty()) return Invalid("SiteStatus", "mode is empty");
+  return OkStatus();
+}
+
 }  // namespace presight::transport

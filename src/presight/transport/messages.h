@@ -169,4 +169,27 @@ struct AccuracyMessage {
 };
 Status Validate(const AccuracyMessage& message);
 
+// presight_msgs/ImageReceipt: the operator received the image taken at `image_time` at `received_time`
+// (both site time; the receipt time as the operator's clock estimate of the site clock), `bytes` coded.
+struct ImageReceiptMessage {
+  SiteTime image_time;
+  SiteTime received_time;
+  uint32_t bytes = 0;
+};
+Status Validate(const ImageReceiptMessage& message);
+
+// presight_msgs/SiteStatus: the site's state of command at `site_time`: the controller's mode name
+// (robot::ControlModeName), whether setpoints are accepted (armed), the sequence number of the last
+// setpoint applied, the number refused, the number of deadman stops (command stream lost), a message.
+struct SiteStatusMessage {
+  SiteTime site_time;
+  std::string mode;
+  bool armed = false;
+  uint64_t last_setpoint = 0;
+  uint64_t setpoints_refused = 0;
+  uint32_t deadman_stops = 0;
+  std::string message;
+};
+Status Validate(const SiteStatusMessage& message);
+
 }  // namespace presight::transport

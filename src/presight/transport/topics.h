@@ -7,10 +7,14 @@ namespace presight::transport {
 // Operator -> site.
 inline constexpr const char* kSetpointTopic = "rt/presight/setpoints";        // SetpointMessage, SetpointQos
 inline constexpr const char* kTaskRequestTopic = "rt/presight/task_request";  // TaskRequestMessage, CommandQos
+inline constexpr const char* kImageReceiptTopic = "rt/presight/image_receipts";  // ImageReceiptMessage, StateQos
 // Site -> operator.
 inline constexpr const char* kTaskStatusTopic = "rt/presight/task_status";  // TaskStatusMessage, CommandQos
 inline constexpr const char* kJointStateTopic = "rt/joint_states";          // JointStateMessage, StateQos
 inline constexpr const char* kToolPoseTopic = "rt/presight/tool_pose";      // PoseStampedMessage, StateQos
+inline constexpr const char* kCameraPoseTopic = "rt/presight/camera_pose";  // PoseStampedMessage (world frame,
+                                                                            // stamped as the image), ImageQos
+inline constexpr const char* kSiteStatusTopic = "rt/presight/site_status";  // SiteStatusMessage, StateQos
 inline constexpr const char* kCameraImageTopic = "rt/camera/image_raw";     // ImageMessage, ImageQos
 inline constexpr const char* kCameraCompressedTopic = "rt/camera/image_raw/compressed";  // CompressedImageMessage,
                                                                                          // ImageQos

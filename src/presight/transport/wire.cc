@@ -292,4 +292,46 @@ Result<AccuracyMessage> Wire<AccuracyMessage>::FromWire(const Sample& sample) {
   return message;
 }
 
+// presight_msgs/ImageReceipt
+
+Status Wire<ImageReceiptMessage>::ToWire(const ImageReceiptMessage& message, Sample& sample, Scratch& /*scratch*/) {
+  sample.image_time_ns = message.image_time.time_since_epoch().count();
+  sample.received_time_ns = message.received_time.time_since_epoch().count();
+  sample.bytes = message.bytes;
+  return OkStatus();
+}
+
+Result<ImageReceiptMessage> Wire<ImageReceiptMessage>::FromWire(const Sample& sample) {
+  ImageReceiptMessage message;
+  message.image_time = SiteTime(Duration(sample.image_time_ns));
+  message.received_time = SiteTime(Duration(sample.received_time_ns));
+  message.bytes = sample.bytes;
+  return message;
+}
+
+// presight_msgs/SiteStatus
+
+Status Wire<SiteStatusMessage>::ToWire(const SiteStatusMessage& message, Sample& sample, Scratch& /*scratch*/) {
+  sample.site_time_ns = message.site_time.time_since_epoch().count();
+  sample.mode = ViewString(message.mode);
+  sample.armed = message.armed;
+  sample.last_setpoint = message.last_setpoint;
+  sample.setpoints_refused = message.setpoints_refused;
+  sample.deadman_stops = message.deadman_stops;
+  sample.message = ViewString(message.message);
+  return OkStatus();
+}
+
+Result<SiteStatusMessage> Wire<SiteStatusMessage>::FromWire(const Sample& sample) {
+  SiteStatusMessage message;
+  message.site_time = SiteTime(Duration(sample.site_time_ns));
+  message.mode = CopyString(sample.mode);
+  message.armed = sample.armed;
+  message.last_setpoint = sample.last_setpoint;
+  message.setpoints_refused = sample.setpoints_refused;
+  message.deadman_stops = sample.deadman_stops;
+  message.message = CopyString(sample.message);
+  return message;
+}
+
 }  // namespace presight::transport::internal

@@ -50,6 +50,8 @@ PRESIGHT_TRANSPORT_WIRE(TaskRequestMessage, presight_msgs_msg_dds__TaskRequest_)
 PRESIGHT_TRANSPORT_WIRE(TaskStatusMessage, presight_msgs_msg_dds__TaskStatus_)
 PRESIGHT_TRANSPORT_WIRE(ClockSyncMessage, presight_msgs_msg_dds__ClockSync_)
 PRESIGHT_TRANSPORT_WIRE(AccuracyMessage, presight_msgs_msg_dds__Accuracy_)
+PRESIGHT_TRANSPORT_WIRE(ImageReceiptMessage, presight_msgs_msg_dds__ImageReceipt_)
+PRESIGHT_TRANSPORT_WIRE(SiteStatusMessage, presight_msgs_msg_dds__SiteStatus_)
 #undef PRESIGHT_TRANSPORT_WIRE
 
 }  // namespace presight::transport::internal
