@@ -28,3 +28,8 @@ if(TARGET transport_dds_test)
   target_include_directories(transport_dds_test PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
   add_dependencies(transport_dds_test presight_transport_idl_generate)
 endif()
+
+# DDS Security: certificate authority, identities, signed governance and permissions (security.h).
+target_sources(presight_transport PRIVATE security.cc security.h)
+install(FILES security.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/presight/transport)
+presight_add_test(transport_security_test SRCS security_test.cc DEPS presight::transport)
