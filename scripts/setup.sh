@@ -12,6 +12,8 @@ PACKAGES=(
   libeigen3-dev libopencv-dev libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   liborocos-kdl-dev libceres-dev libembree-dev libassimp-dev
   cyclonedds-dev cyclonedds-tools
+  # DDS Security: certificates and signed documents (`presight security init`)
+  openssl
   # headless OpenGL through EGL (Mesa llvmpipe where no GPU driver is present)
   libegl-dev libepoxy-dev libegl-mesa0 libgl1-mesa-dri libglfw3-dev
   # tests and benchmarks
