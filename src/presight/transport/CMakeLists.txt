@@ -29,6 +29,14 @@ if(TARGET transport_dds_test)
   add_dependencies(transport_dds_test presight_transport_idl_generate)
 endif()
 
+# Recordings of sessions in SQLite files (recording.h).
+find_package(SQLite3 REQUIRED)
+target_sources(presight_transport PRIVATE recording.cc recording.h)
+target_link_libraries(presight_transport PRIVATE SQLite::SQLite3)
+install(FILES recording.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/presight/transport)
+# The test garbles rows with the SQLite C API, as a damaged file would hold them.
+presight_add_test(transport_recording_test SRCS recording_test.cc DEPS presight::transport SQLite::SQLite3)
+
 # DDS Security: certificate authority, identities, signed governance and permissions (security.h).
 target_sources(presight_transport PRIVATE security.cc security.h)
 install(FILES security.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/presight/transport)
