@@ -25,3 +25,5 @@ presight_add_test(calib_sim_test SRCS calib_sim_test.cc
                        opencv_calib3d opencv_imgproc
                   LABELS sim TIMEOUT 600)
 presight_add_test(transport_multiprocess_test SRCS transport_multiprocess_test.cc DEPS presight::transport TIMEOUT 300)
+# DDS Security between processes: identities made by InitSecurity, intruders refused.
+presight_add_test(security_multiprocess_test SRCS security_multiprocess_test.cc DEPS presight::transport TIMEOUT 300)
