@@ -23,7 +23,17 @@ struct PartEntry {
   Rigid3 world_from_part;
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> world_positions;  // the mesh's vertices in the world frame, for the pose
 };
+
+// Places the part's vertices in the world (once per pose, so hit refinement only reads them).
+void PlaceVertices(PartEntry& part) {
+  const std::vector<Eigen::Vector3f>& positions = part.mesh->positions;
+  part.world_positions.resize(positions.size());
+  for (std::size_t i = 0; i < positions.size(); ++i) {
+    part.world_positions[i] = part.rotation * positions[i].cast<double>() + part.translation;
+  }
+}
 
 void SetTransform(RTCGeometry instance, const Rigid3& world_from_part) {
   const Eigen::Matrix3d r = world_from_part.RotationMatrix();
@@ -115,6 +125,7 @@ void EmbreeScene::Update(const model::SceneSnapshot& snapshot) {
       m.parts[i].world_from_part = pose;
       m.parts[i].rotation = pose.RotationMatrix();
       m.parts[i].translation = pose.translation();
+      PlaceVertices(m.parts[i]);
       SetTransform(m.instances[i], pose);
       changed = true;
     }
@@ -138,8 +149,12 @@ void EmbreeScene::Update(const model::SceneSnapshot& snapshot) {
     SetTransform(instance, part.world_from_part);
     rtcAttachGeometryByID(m.top, instance, static_cast<unsigned>(i));
     m.instances.push_back(instance);
-    m.parts[i] = PartEntry{part.mesh.get(), part.world_from_part, part.world_from_part.RotationMatrix(),
-                           part.world_from_part.translation()};
+    m.parts[i] = PartEntry{part.mesh.get(),
+                           part.world_from_part,
+                           part.world_from_part.RotationMatrix(),
+                           part.world_from_part.translation(),
+                           {}};
+    PlaceVertices(m.parts[i]);
   }
   for (auto it = m.meshes.begin(); it != m.meshes.end();) {
     if (used.count(it->first) == 0) {
@@ -155,9 +170,7 @@ void EmbreeScene::Update(const model::SceneSnapshot& snapshot) {
 void EmbreeScene::TriangleInWorld(int part_index, int triangle, Eigen::Vector3d vertices[3]) const {
   const PartEntry& part = impl_->parts[part_index];
   const Eigen::Vector3i& tri = part.mesh->triangles[triangle];
-  for (int k = 0; k < 3; ++k) {
-    vertices[k] = part.rotation * part.mesh->positions[tri[k]].cast<double>() + part.translation;
-  }
+  for (int k = 0; k < 3; ++k) vertices[k] = part.world_positions[tri[k]];
 }
 
 SurfaceHit EmbreeScene::SurfaceAt(int part_index, int triangle, double b1, double b2) const {
@@ -210,8 +223,12 @@ std::optional<SurfaceHit> EmbreeScene::Intersect(const Eigen::Vector3d& origin, 
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(impl_->top, &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID || rh.hit.instID[0] == RTC_INVALID_GEOMETRY_ID) return std::nullopt;
-  const int part_index = static_cast<int>(rh.hit.instID[0]);
-  const int triangle = static_cast<int>(rh.hit.primID);
+  return Refine(origin, direction, static_cast<int>(rh.hit.instID[0]), static_cast<int>(rh.hit.primID), rh.ray.tfar,
+                rh.hit.u, rh.hit.v);
+}
+
+SurfaceHit EmbreeScene::Refine(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, int part_index,
+                               int triangle, float t, float u, float v_bary) const {
   // Exact distance: the ray against the plane of the hit triangle, in double.
   Eigen::Vector3d v[3];
   TriangleInWorld(part_index, triangle, v);
@@ -219,8 +236,8 @@ std::optional<SurfaceHit> EmbreeScene::Intersect(const Eigen::Vector3d& origin, 
   const Eigen::Vector3d e2 = v[2] - v[0];
   const Eigen::Vector3d pvec = direction.cross(e2);
   const double det = e1.dot(pvec);
-  double s = rh.ray.tfar;
-  double b1 = rh.hit.u, b2 = rh.hit.v;
+  double s = t;
+  double b1 = u, b2 = v_bary;
   if (std::abs(det) > 1e-300) {
     const Eigen::Vector3d tvec = origin - v[0];
     const Eigen::Vector3d qvec = tvec.cross(e1);
@@ -239,6 +256,57 @@ std::optional<SurfaceHit> EmbreeScene::Intersect(const Eigen::Vector3d& origin, 
   hit.point_in_world = origin + s * direction;
   hit.front_face = hit.geometric_normal_in_world.dot(direction) < 0.0;
   return hit;
+}
+
+void EmbreeScene::IntersectCoherent(const Eigen::Vector3d& origin, const Eigen::Vector3d* directions, int count,
+                                    std::optional<SurfaceHit>* hits) const {
+  constexpr int kLanes = 16;
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[kLanes];
+  const float ox = static_cast<float>(origin.x()), oy = static_cast<float>(origin.y()),
+              oz = static_cast<float>(origin.z());
+  int64_t traced = 0;
+  for (int begin = 0; begin < count; begin += kLanes) {
+    const int n = std::min(kLanes, count - begin);
+    bool any = false;
+    for (int i = 0; i < kLanes; ++i) {
+      const bool live = i < n && directions[begin + i].allFinite();
+      valid[i] = live ? -1 : 0;
+      any = any || live;
+      const Eigen::Vector3d d = live ? directions[begin + i] : Eigen::Vector3d::UnitZ();
+      rh.ray.org_x[i] = ox;
+      rh.ray.org_y[i] = oy;
+      rh.ray.org_z[i] = oz;
+      rh.ray.dir_x[i] = static_cast<float>(d.x());
+      rh.ray.dir_y[i] = static_cast<float>(d.y());
+      rh.ray.dir_z[i] = static_cast<float>(d.z());
+      rh.ray.tnear[i] = 0.0f;
+      rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+      rh.ray.time[i] = 0.0f;
+      rh.ray.mask[i] = 0xffffffffu;
+      rh.ray.id[i] = static_cast<unsigned>(i);
+      rh.ray.flags[i] = 0;
+      rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+      traced += live ? 1 : 0;
+    }
+    for (int i = 0; i < n; ++i) hits[begin + i].reset();
+    if (!any) continue;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect16(valid, impl_->top, &context, &rh);
+    for (int i = 0; i < n; ++i) {
+      if (valid[i] == 0 || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID ||
+          rh.hit.instID[0][i] == RTC_INVALID_GEOMETRY_ID) {
+        continue;
+      }
+      hits[begin + i] = Refine(origin, directions[begin + i], static_cast<int>(rh.hit.instID[0][i]),
+                               static_cast<int>(rh.hit.primID[i]), rh.ray.tfar[i], rh.hit.u[i], rh.hit.v[i]);
+    }
+  }
+  rays_.fetch_add(traced, std::memory_order_relaxed);
 }
 
 bool EmbreeScene::Occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double s_min,

@@ -10,7 +10,11 @@
 // recomputed exactly (in double) as the intersection of the ray with that triangle's plane, so depth
 // and surface points are exact to rounding error rather than to Embree's float arithmetic.
 //
-// Const member functions (Intersect, Occluded) may be called from several threads at once.
+// Coherent rays (a camera's primary rays) can be traced in packets of 16 (IntersectCoherent, Embree's
+// rtcIntersect16); each hit is refined exactly as Intersect refines it, so both give the same hits.
+//
+// Const member functions (Intersect, IntersectCoherent, Occluded) may be called from several threads
+// at once.
 #pragma once
 
 #include <Eigen/Core>
@@ -55,6 +59,12 @@ class EmbreeScene {
   // frame. nullopt when the ray hits nothing.
   std::optional<SurfaceHit> Intersect(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double s_min,
                                       double s_max) const;
+  // The first hits of `count` rays origin + s directions[i], s in (0, inf), traced as packets of 16
+  // (neighbouring pixels should be neighbours in `directions` for speed). hits[i] is as
+  // Intersect(origin, directions[i], 0, inf) would give it; a direction with a NaN component is no ray
+  // (nullopt, not counted in rays_traced).
+  void IntersectCoherent(const Eigen::Vector3d& origin, const Eigen::Vector3d* directions, int count,
+                         std::optional<SurfaceHit>* hits) const;
   // Whether anything lies on the ray for s in (s_min, s_max) (a shadow ray).
   bool Occluded(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, double s_min, double s_max) const;
 
@@ -74,6 +84,11 @@ class EmbreeScene {
   int64_t rays_traced() const { return rays_.load(std::memory_order_relaxed); }
 
  private:
+  // The hit of a ray on `triangle` of part `part_index` as Embree reported it (distance t, barycentric
+  // u, v), refined in double.
+  SurfaceHit Refine(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction, int part_index, int triangle,
+                    float t, float u, float v) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
   mutable std::atomic<int64_t> rays_{0};

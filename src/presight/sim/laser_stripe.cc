@@ -45,14 +45,21 @@ FanSample CastFan(const EmbreeScene& scene, const model::PosedLaser& laser, cons
 
 double LaserIrradiance(const EmbreeScene& scene, const model::PosedLaser& laser, const Eigen::Vector3d& point,
                        const Eigen::Vector3d& normal) {
+  if (!laser.spec.on || laser.spec.power <= 0.0) return 0.0;
+  return LaserIrradiance(scene, laser, laser.world_from_laser.Inverse(), point, normal);
+}
+
+double LaserIrradiance(const EmbreeScene& scene, const model::PosedLaser& laser, const Rigid3& laser_from_world,
+                       const Eigen::Vector3d& point, const Eigen::Vector3d& normal) {
   const model::LaserSpec& spec = laser.spec;
   if (!spec.on || spec.power <= 0.0) return 0.0;
-  const Eigen::Vector3d q = laser.world_from_laser.Inverse() * point;
+  const Eigen::Vector3d q = laser_from_world * point;
   if (q.z() <= 0.0) return 0.0;
-  if (std::abs(std::atan2(q.x(), q.z())) > 0.5 * spec.fan_angle) return 0.0;
+  // The cheap test across the sheet first (most points are far from it), then the fan's edges.
   const double r = q.norm();
   const double half_width = 0.5 * spec.line_width * r;
   if (half_width <= 0.0 || std::abs(q.y()) > 4.0 * half_width) return 0.0;
+  if (std::abs(std::atan2(q.x(), q.z())) > 0.5 * spec.fan_angle) return 0.0;
   const Eigen::Vector3d origin = laser.world_from_laser.translation();
   const Eigen::Vector3d to_laser = (origin - point) / r;
   const double cosine = normal.dot(to_laser);

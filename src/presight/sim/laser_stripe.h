@@ -27,6 +27,9 @@ namespace presight::sim {
 // more than four half widths off the sheet.
 double LaserIrradiance(const EmbreeScene& scene, const model::PosedLaser& laser, const Eigen::Vector3d& point,
                        const Eigen::Vector3d& normal);
+// The same with laser_from_world = laser.world_from_laser.Inverse() given (computed once per frame).
+double LaserIrradiance(const EmbreeScene& scene, const model::PosedLaser& laser, const Rigid3& laser_from_world,
+                       const Eigen::Vector3d& point, const Eigen::Vector3d& normal);
 
 // One point of the true stripe as a camera sees it.
 struct StripePoint {

@@ -221,6 +221,30 @@ Eigen::Vector3f LightingCache::Irradiance(const SurfaceHit& hit) const {
   return value.cwiseMax(0.0f);
 }
 
+Eigen::Vector3f LightingCache::IrradianceAndVisibility(const SurfaceHit& hit, int light_count,
+                                                       float* visibility) const {
+  int texels[4];
+  float weights[4];
+  if (!Lookup(hit, texels, weights)) {
+    std::fill(visibility, visibility + light_count, 1.0f);
+    return Eigen::Vector3f::Zero();
+  }
+  const PartMap& map = parts_[hit.part_index];
+  Eigen::Vector3f value = Eigen::Vector3f::Zero();
+  for (int i = 0; i < 4; ++i) value += weights[i] * map.texels[texels[i]];
+  for (int light = 0; light < light_count; ++light) {
+    if (light >= light_count_) {
+      visibility[light] = 1.0f;
+      continue;
+    }
+    float v = 0.0f;
+    for (int i = 0; i < 4; ++i)
+      v += weights[i] * map.visibility[static_cast<std::size_t>(texels[i]) * light_count_ + light];
+    visibility[light] = std::clamp(v, 0.0f, 1.0f);
+  }
+  return value.cwiseMax(0.0f);
+}
+
 float LightingCache::Visibility(const SurfaceHit& hit, int light) const {
   int texels[4];
   float weights[4];

@@ -60,6 +60,9 @@ class LightingCache {
   // (bilinear like Irradiance): the shadow term of the specular highlights, so frames need no shadow
   // rays. 1 for an index or part without a map.
   float Visibility(const SurfaceHit& hit, int light) const;
+  // Irradiance(hit), and Visibility(hit, l) into visibility[l] for l in [0, light_count), from one
+  // lookup (the renderer's per-pixel call).
+  Eigen::Vector3f IrradianceAndVisibility(const SurfaceHit& hit, int light_count, float* visibility) const;
 
   bool built() const { return built_; }
   uint64_t key() const { return key_; }

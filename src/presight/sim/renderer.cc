@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -16,6 +17,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr int kTileRows = 8;
+constexpr int kPacketTile = 16;          // pixels along a side of a packet-traced tile (a multiple of 4)
+constexpr int kMaxLightsPerLookup = 32;  // lights whose visibility one light-map lookup returns
 
 uint64_t NameHash(std::string_view name) {
   uint64_t h = 1469598103934665603ULL;  // FNV-1a
@@ -111,6 +114,28 @@ const Renderer::RayTable& Renderer::RaysFor(const std::string& name, const Camer
   return ray_tables_[name] = std::move(table);
 }
 
+cv::Mat Renderer::Buffer(int rows, int cols, int type) {
+  // A pooled matrix that nobody else references any more (its frame was dropped) is reused: its pages
+  // are already mapped, where a new 1-4 MB matrix would fault in every page again.
+  constexpr std::size_t kMaxPooled = 32;
+  for (cv::Mat& pooled : buffer_pool_) {
+    if (pooled.rows == rows && pooled.cols == cols && pooled.type() == type && pooled.u != nullptr &&
+        pooled.u->refcount == 1) {
+      return pooled;
+    }
+  }
+  cv::Mat fresh(rows, cols, type);
+  if (buffer_pool_.size() >= kMaxPooled) {
+    // Drop pooled matrices no frame uses (the oldest first); if every one is in use, keep the pool as it is.
+    auto unused = std::find_if(buffer_pool_.begin(), buffer_pool_.end(),
+                               [](const cv::Mat& m) { return m.u == nullptr || m.u->refcount == 1; });
+    if (unused == buffer_pool_.end()) return fresh;
+    buffer_pool_.erase(unused);
+  }
+  buffer_pool_.push_back(fresh);
+  return fresh;
+}
+
 Result<CameraFrame> Renderer::RenderCamera(const model::SceneSnapshot& snapshot, std::string_view camera) {
   for (const model::PosedCamera& c : snapshot.cameras) {
     if (c.spec.name == camera) return RenderCamera(snapshot, c);
@@ -135,12 +160,13 @@ Result<CameraFrame> Renderer::RenderCamera(const model::SceneSnapshot& snapshot,
   frame.model = model;
   frame.world_from_camera = camera.world_from_camera;
   frame.effects = camera.spec.effects;
-  frame.radiance = Image(width, height, PixelFormat::kRgbFloat32);
-  frame.laser_radiance = Image(width, height, PixelFormat::kFloat32);
-  frame.depth = Image(width, height, PixelFormat::kFloat32);
-  frame.normals = Image(width, height, PixelFormat::kRgbFloat32);
-  frame.object_ids = Image(width, height, PixelFormat::kLabel32);
-  frame.part_ids = Image(width, height, PixelFormat::kLabel32);
+  // Every pixel of these is written below, so they start uninitialised.
+  frame.radiance = Image(Buffer(height, width, CV_32FC3));
+  frame.laser_radiance = Image(Buffer(height, width, CV_32FC1));
+  frame.depth = Image(Buffer(height, width, CV_32FC1));
+  frame.normals = Image(Buffer(height, width, CV_32FC3));
+  frame.object_ids = Image(Buffer(height, width, CV_32SC1));
+  frame.part_ids = Image(Buffer(height, width, CV_32SC1));
 
   const Eigen::Matrix3d world_from_camera_rotation = camera.world_from_camera.RotationMatrix();
   const Eigen::Vector3d eye = camera.world_from_camera.translation();
@@ -149,19 +175,28 @@ Result<CameraFrame> Renderer::RenderCamera(const model::SceneSnapshot& snapshot,
   const uint64_t camera_hash = NameHash(camera.spec.name);
   const EmbreeScene& scene = *scene_;
 
+  // Per-frame constants of the lights and lasers (nothing is rotated or inverted per pixel).
+  const int light_count = static_cast<int>(snapshot.lights.size());
+  std::vector<SpecularLight> specular_lights;
+  specular_lights.reserve(snapshot.lights.size());
+  for (const model::PosedLight& light : snapshot.lights) specular_lights.emplace_back(light);
+  std::vector<Rigid3> laser_from_world;
+  laser_from_world.reserve(snapshot.lasers.size());
+  for (const model::PosedLaser& laser : snapshot.lasers) laser_from_world.push_back(laser.world_from_laser.Inverse());
+
   bool any_laser = false;
   for (const model::PosedLaser& laser : snapshot.lasers) any_laser = any_laser || laser.spec.on;
   const int laser_k = options_.laser_supersampling;
   // The sub-pixel laser layer is for 690 nm images (stripes); colour images shade the laser per sample.
   const bool fine_laser = any_laser && laser_k > 1 && camera.spec.effects.narrow_band_690nm;
   const bool laser_in_shading = any_laser && !fine_laser;
-  auto laser_radiance = [&](const SurfaceHit& hit, const Eigen::Vector3f& albedo, const Eigen::Vector3d& start,
+  auto laser_radiance = [&](const Eigen::Vector3f& albedo, const Eigen::Vector3d& start,
                             const Eigen::Vector3d& normal) {
     double sum = 0.0;
-    for (const model::PosedLaser& laser : snapshot.lasers) {
-      if (laser.spec.on) sum += albedo.x() * LaserIrradiance(scene, laser, start, normal) / kPi;
+    for (std::size_t i = 0; i < snapshot.lasers.size(); ++i) {
+      const model::PosedLaser& laser = snapshot.lasers[i];
+      if (laser.spec.on) sum += albedo.x() * LaserIrradiance(scene, laser, laser_from_world[i], start, normal) / kPi;
     }
-    (void)hit;
     return static_cast<float>(sum);
   };
   auto front_normal = [](const SurfaceHit& hit) {
@@ -178,84 +213,131 @@ Result<CameraFrame> Renderer::RenderCamera(const model::SceneSnapshot& snapshot,
     const model::Material& material = MaterialOf(snapshot, hit);
     const Eigen::Vector3f albedo = AlbedoAt(snapshot, textures_, hit);
     const Eigen::Vector3d normal = front_normal(hit);
-    out.radiance = material.emission + albedo.cwiseProduct(lighting_.Irradiance(hit)) / static_cast<float>(kPi);
+    // One light-map lookup gives the irradiance and, for highlights, every light's visibility.
+    float visibility[kMaxLightsPerLookup];
+    const bool specular = material.specular > 0.0f;
+    const bool one_lookup = light_count <= kMaxLightsPerLookup;
+    const Eigen::Vector3f irradiance =
+        one_lookup ? lighting_.IrradianceAndVisibility(hit, specular ? light_count : 0, visibility)
+                   : lighting_.Irradiance(hit);
+    out.radiance = material.emission + albedo.cwiseProduct(irradiance) / static_cast<float>(kPi);
     const Eigen::Vector3d start = hit.point_in_world + RayEpsilon(hit.point_in_world) * hit.geometric_normal_in_world;
-    if (material.specular > 0.0f) {
+    if (specular) {
       // Highlights from each light at its centre, shadowed by the cached visibility (no rays per frame).
       const Eigen::Vector3d to_eye = -direction;
-      for (std::size_t l = 0; l < snapshot.lights.size(); ++l) {
-        const float visibility = lighting_.Visibility(hit, static_cast<int>(l));
-        if (visibility <= 0.0f) continue;
-        out.radiance += visibility * SpecularFromLight(snapshot.lights[l], start, normal, to_eye, material.specular,
-                                                       material.shininess);
+      for (int l = 0; l < light_count; ++l) {
+        const float v = one_lookup ? visibility[l] : lighting_.Visibility(hit, l);
+        if (v <= 0.0f) continue;
+        out.radiance +=
+            v * SpecularFromLight(specular_lights[l], start, normal, to_eye, material.specular, material.shininess);
       }
     }
-    if (laser_in_shading) out.laser = laser_radiance(hit, albedo, start, normal);
+    if (laser_in_shading) out.laser = laser_radiance(albedo, start, normal);
     return out;
   };
 
-  const int tiles = (height + kTileRows - 1) / kTileRows;
-  ParallelFor(tiles, options_.threads, [&](int tile) {
-    for (int y = tile * kTileRows; y < std::min(height, (tile + 1) * kTileRows); ++y) {
-      for (int x = 0; x < width; ++x) {
-        const uint64_t pixel = static_cast<uint64_t>(y) * width + x;
-        const Eigen::Vector3d& ray_in_camera = table.rays[pixel];
-        float depth = std::numeric_limits<float>::quiet_NaN();
-        Eigen::Vector3f normal = Eigen::Vector3f::Zero();
-        int object_id = 0, part_id = 0;
-        Shaded sum;
-        if (ray_in_camera.allFinite()) {
-          const Eigen::Vector3d direction = world_from_camera_rotation * ray_in_camera;
-          const std::optional<SurfaceHit> hit =
-              scene.Intersect(eye, direction, 0.0, std::numeric_limits<double>::infinity());
-          if (hit) {
-            const model::PosedPart& part = snapshot.parts[hit->part_index];
-            depth = static_cast<float>(hit->distance * ray_in_camera.z());
-            normal = hit->shading_normal_in_world.cast<float>();
-            object_id = part.object_id;
-            part_id = part.part_id;
-            if (!near_sheet.empty()) {
-              const double footprint = hit->distance / focal;
-              for (const model::PosedLaser& laser : snapshot.lasers) {
-                if (!laser.spec.on) continue;
-                const Eigen::Vector3d q = laser.world_from_laser.Inverse() * hit->point_in_world;
-                const double half_width = 0.5 * laser.spec.line_width * q.norm();
-                if (std::abs(q.y()) < 4.0 * half_width + 4.0 * footprint) near_sheet[pixel] = 1;
-              }
-            }
-            if (!jitter) {
-              sum = shade(*hit, direction);
-            }
-          }
+  // Everything about pixel (x, y) once its centre ray (camera and world frame) and hit are known.
+  auto finish_pixel = [&](int x, int y, const Eigen::Vector3d& ray_in_camera, const Eigen::Vector3d& direction,
+                          const std::optional<SurfaceHit>& hit) {
+    const uint64_t pixel = static_cast<uint64_t>(y) * width + x;
+    float depth = std::numeric_limits<float>::quiet_NaN();
+    Eigen::Vector3f normal = Eigen::Vector3f::Zero();
+    int object_id = 0, part_id = 0;
+    Shaded sum;
+    if (hit) {
+      const model::PosedPart& part = snapshot.parts[hit->part_index];
+      depth = static_cast<float>(hit->distance * ray_in_camera.z());
+      normal = hit->shading_normal_in_world.cast<float>();
+      object_id = part.object_id;
+      part_id = part.part_id;
+      if (!near_sheet.empty()) {
+        const double footprint = hit->distance / focal;
+        for (std::size_t i = 0; i < snapshot.lasers.size(); ++i) {
+          const model::PosedLaser& laser = snapshot.lasers[i];
+          if (!laser.spec.on) continue;
+          const Eigen::Vector3d q = laser_from_world[i] * hit->point_in_world;
+          const double half_width = 0.5 * laser.spec.line_width * q.norm();
+          if (std::abs(q.y()) < 4.0 * half_width + 4.0 * footprint) near_sheet[pixel] = 1;
         }
-        if (jitter) {
-          SampleStream random(options_.seed, kDomainPixelJitter ^ camera_hash, pixel, 0);
-          const int count = grid * grid;
-          for (int s = 0; s < count; ++s) {
-            const double ox = ((s % grid) + random.Uniform()) / grid - 0.5;
-            const double oy = ((s / grid) + random.Uniform()) / grid - 0.5;
-            const std::optional<Eigen::Vector3d> ray = model.UnprojectToRay(Eigen::Vector2d(x + ox, y + oy));
-            if (!ray) continue;
-            const Eigen::Vector3d direction = world_from_camera_rotation * *ray;
-            const std::optional<SurfaceHit> hit =
-                scene.Intersect(eye, direction, 0.0, std::numeric_limits<double>::infinity());
-            if (!hit) continue;
-            const Shaded s_value = shade(*hit, direction);
-            sum.radiance += s_value.radiance;
-            sum.laser += s_value.laser;
-          }
-          sum.radiance /= static_cast<float>(count);
-          sum.laser /= static_cast<float>(count);
-        }
-        frame.radiance.At<cv::Vec3f>(x, y) = cv::Vec3f(sum.radiance.x(), sum.radiance.y(), sum.radiance.z());
-        frame.laser_radiance.At<float>(x, y) = sum.laser;
-        frame.depth.At<float>(x, y) = depth;
-        frame.normals.At<cv::Vec3f>(x, y) = cv::Vec3f(normal.x(), normal.y(), normal.z());
-        frame.object_ids.At<int32_t>(x, y) = object_id;
-        frame.part_ids.At<int32_t>(x, y) = part_id;
       }
+      if (!jitter) sum = shade(*hit, direction);
     }
-  });
+    if (jitter) {
+      SampleStream random(options_.seed, kDomainPixelJitter ^ camera_hash, pixel, 0);
+      const int count = grid * grid;
+      for (int s = 0; s < count; ++s) {
+        const double ox = ((s % grid) + random.Uniform()) / grid - 0.5;
+        const double oy = ((s / grid) + random.Uniform()) / grid - 0.5;
+        const std::optional<Eigen::Vector3d> ray = model.UnprojectToRay(Eigen::Vector2d(x + ox, y + oy));
+        if (!ray) continue;
+        const Eigen::Vector3d sample_direction = world_from_camera_rotation * *ray;
+        const std::optional<SurfaceHit> sample_hit =
+            scene.Intersect(eye, sample_direction, 0.0, std::numeric_limits<double>::infinity());
+        if (!sample_hit) continue;
+        const Shaded s_value = shade(*sample_hit, sample_direction);
+        sum.radiance += s_value.radiance;
+        sum.laser += s_value.laser;
+      }
+      sum.radiance /= static_cast<float>(count);
+      sum.laser /= static_cast<float>(count);
+    }
+    frame.radiance.At<cv::Vec3f>(x, y) = cv::Vec3f(sum.radiance.x(), sum.radiance.y(), sum.radiance.z());
+    frame.laser_radiance.At<float>(x, y) = sum.laser;
+    frame.depth.At<float>(x, y) = depth;
+    frame.normals.At<cv::Vec3f>(x, y) = cv::Vec3f(normal.x(), normal.y(), normal.z());
+    frame.object_ids.At<int32_t>(x, y) = object_id;
+    frame.part_ids.At<int32_t>(x, y) = part_id;
+  };
+
+  const int tiles = (height + kTileRows - 1) / kTileRows;
+  if (options_.packets) {
+    // Square tiles of kPacketTile^2 pixels, traced as packets of 4 x 4 neighbouring centre rays.
+    const int tiles_x = (width + kPacketTile - 1) / kPacketTile;
+    const int tiles_y = (height + kPacketTile - 1) / kPacketTile;
+    ParallelFor(tiles_x * tiles_y, options_.threads, [&](int tile) {
+      constexpr int kPixels = kPacketTile * kPacketTile;
+      std::array<Eigen::Vector3d, kPixels> directions;
+      std::array<std::optional<SurfaceHit>, kPixels> hits;
+      std::array<int, kPixels> xs, ys;
+      const int tx = (tile % tiles_x) * kPacketTile, ty = (tile / tiles_x) * kPacketTile;
+      int n = 0;
+      for (int by = 0; by < kPacketTile; by += 4) {
+        for (int bx = 0; bx < kPacketTile; bx += 4) {
+          for (int j = 0; j < 4; ++j) {
+            for (int i = 0; i < 4; ++i) {
+              const int x = tx + bx + i, y = ty + by + j;
+              if (x >= width || y >= height) continue;
+              const Eigen::Vector3d& ray = table.rays[static_cast<std::size_t>(y) * width + x];
+              directions[n] = ray.allFinite() ? Eigen::Vector3d(world_from_camera_rotation * ray) : ray;
+              xs[n] = x;
+              ys[n] = y;
+              ++n;
+            }
+          }
+        }
+      }
+      scene.IntersectCoherent(eye, directions.data(), n, hits.data());
+      for (int k = 0; k < n; ++k) {
+        finish_pixel(xs[k], ys[k], table.rays[static_cast<std::size_t>(ys[k]) * width + xs[k]], directions[k], hits[k]);
+      }
+    });
+  } else {
+    // One ray at a time, row by row (the reference path).
+    ParallelFor(tiles, options_.threads, [&](int tile) {
+      for (int y = tile * kTileRows; y < std::min(height, (tile + 1) * kTileRows); ++y) {
+        for (int x = 0; x < width; ++x) {
+          const Eigen::Vector3d& ray_in_camera = table.rays[static_cast<std::size_t>(y) * width + x];
+          if (!ray_in_camera.allFinite()) {
+            finish_pixel(x, y, ray_in_camera, ray_in_camera, std::nullopt);
+            continue;
+          }
+          const Eigen::Vector3d direction = world_from_camera_rotation * ray_in_camera;
+          finish_pixel(x, y, ray_in_camera, direction,
+                       scene.Intersect(eye, direction, 0.0, std::numeric_limits<double>::infinity()));
+        }
+      }
+    });
+  }
 
   if (!near_sheet.empty()) {
     // The laser layer on a sub-pixel grid around the sheet, blurred by the point spread, then averaged.
@@ -285,8 +367,7 @@ Result<CameraFrame> Renderer::RenderCamera(const model::SceneSnapshot& snapshot,
               const Eigen::Vector3d normal = front_normal(*hit);
               const Eigen::Vector3d start =
                   hit->point_in_world + RayEpsilon(hit->point_in_world) * hit->geometric_normal_in_world;
-              fine.at<float>(y * k + j, x * k + i) =
-                  laser_radiance(*hit, AlbedoAt(snapshot, textures_, *hit), start, normal);
+              fine.at<float>(y * k + j, x * k + i) = laser_radiance(AlbedoAt(snapshot, textures_, *hit), start, normal);
             }
           }
         }
@@ -307,7 +388,7 @@ Result<CameraFrame> Renderer::RenderCamera(const model::SceneSnapshot& snapshot,
   // The camera: exposure, gamma, noise, 8 bits.
   const model::CameraEffects& effects = camera.spec.effects;
   const bool narrow = effects.narrow_band_690nm;
-  frame.image = Image(width, height, narrow ? PixelFormat::kGrey8 : PixelFormat::kRgb8);
+  frame.image = Image(Buffer(height, width, narrow ? CV_8UC1 : CV_8UC3));
   const double inverse_gamma = effects.gamma > 0.0 ? 1.0 / effects.gamma : 1.0;
   const bool add_noise = options_.noise && effects.noise_sigma > 0.0;
   // v^(1/gamma) * 255 tabulated at v = 2 (i / n)^2, linear in sqrt(v) between entries (fine near black,
@@ -328,8 +409,9 @@ Result<CameraFrame> Renderer::RenderCamera(const model::SceneSnapshot& snapshot,
           const double t = std::sqrt(std::clamp(effects.exposure * value, 0.0, kTableMax) / kTableMax) * kTable;
           const int i = static_cast<int>(t);
           double v = encoding[i] + (t - i) * (encoding[i + 1] - encoding[i]);
-          if (add_noise) v += effects.noise_sigma * random.Gaussian();
-          return static_cast<uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+          if (add_noise) v += effects.noise_sigma * random.GaussianFloat();
+          // Rounded half away from zero, saturated (std::lround's rounding, without the call).
+          return static_cast<uint8_t>(v <= 0.0 ? 0 : v >= 255.0 ? 255 : static_cast<int>(v + 0.5));
         };
         const cv::Vec3f& l = frame.radiance.At<cv::Vec3f>(x, y);
         const float laser = frame.laser_radiance.At<float>(x, y);

@@ -55,6 +55,9 @@ struct RenderOptions {
   int laser_supersampling = 4;
   double laser_blur_px = 0.8;
   int threads = 0;  // 0 = one per hardware thread
+  // Trace the pixel-centre rays in packets of 4 x 4 pixels (Embree's rtcIntersect16) over square tiles;
+  // false traces them one at a time, row by row. Both give the same image.
+  bool packets = true;
   LightingOptions lighting;
 
   // kInvalidArgument naming the field and the rule.
@@ -119,12 +122,17 @@ class Renderer {
     std::vector<Eigen::Vector3d> rays;  // unit, camera frame; NaN where the pixel has no ray
   };
   const RayTable& RaysFor(const std::string& name, const CameraModel& model);
+  // An uninitialised rows x cols matrix of `type` for a frame's image, from buffer_pool_ where one is
+  // free.
+  cv::Mat Buffer(int rows, int cols, int type);
 
   RenderOptions options_;
   std::unique_ptr<EmbreeScene> scene_;
   LightingCache lighting_;
   LinearTextures textures_;
   std::map<std::string, RayTable> ray_tables_;
+  // Image matrices of earlier frames; one whose only reference is this pool is free for a new frame.
+  std::vector<cv::Mat> buffer_pool_;
 };
 
 }  // namespace presight::sim

@@ -9,6 +9,7 @@
 #include <cmath>
 
 #include "presight/model/mesh.h"
+#include "presight/sim/sample_random.h"
 #include "presight/sim/sim_test_scenes.h"
 #include "presight/testing/testing.h"
 
@@ -249,6 +250,72 @@ TEST(Renderer, RendersAreDeterministicPerSeedWhateverTheThreadCount) {
   cv::patchNaNs(depth_a, -1.0);
   cv::patchNaNs(depth_c, -1.0);
   EXPECT_EQ(cv::norm(depth_a, depth_c, cv::NORM_INF), 0.0);
+}
+
+TEST(Renderer, PacketTracedFramesEqualFramesTracedOneRayAtATime) {
+  const model::SceneSnapshot snapshot = LitScene(3.0);
+  RenderOptions options;
+  options.lighting.texel_size = 0.1;
+  options.lighting.indirect_samples = 4;
+  options.seed = 5;
+  Renderer packets(options);
+  options.packets = false;
+  Renderer single(options);
+  const Result<CameraFrame> a = packets.RenderCamera(snapshot, "cam");
+  const Result<CameraFrame> b = single.RenderCamera(snapshot, "cam");
+  ASSERT_TRUE(a.ok() && b.ok());
+  // The same hits (refined in double either way), so the same ids, depth, shading and noise.
+  EXPECT_EQ(cv::norm(a->part_ids.mat(), b->part_ids.mat(), cv::NORM_INF), 0.0);
+  cv::Mat depth_a = a->depth.mat().clone(), depth_b = b->depth.mat().clone();
+  cv::patchNaNs(depth_a, -1.0);
+  cv::patchNaNs(depth_b, -1.0);
+  EXPECT_LE(cv::norm(depth_a, depth_b, cv::NORM_INF), 1e-6);
+  EXPECT_LE(cv::norm(a->radiance.mat(), b->radiance.mat(), cv::NORM_INF), 1e-5);
+  EXPECT_LE(cv::norm(a->image.mat(), b->image.mat(), cv::NORM_INF), 1.0);
+  EXPECT_LE(cv::norm(a->image.mat(), b->image.mat(), cv::NORM_L1), 10.0);
+  // Something was drawn.
+  EXPECT_GT(cv::countNonZero(a->part_ids.mat()), a->part_ids.width() * a->part_ids.height() / 2);
+}
+
+TEST(Renderer, FramesReuseBuffersOnlyOnceTheCallerHasDroppedThem) {
+  const model::SceneSnapshot snapshot = LitScene(0.0);
+  Renderer renderer(Fast());
+  Result<CameraFrame> kept = renderer.RenderCamera(snapshot, "cam");
+  ASSERT_TRUE(kept.ok());
+  const cv::Mat kept_image = kept->image.mat().clone();
+  const cv::Mat kept_depth = kept->depth.mat().clone();
+  const uchar* kept_pixels = kept->image.mat().data;
+  // A second frame while the first is held gets other pixels, and leaves the first intact.
+  Result<CameraFrame> second = renderer.RenderCamera(snapshot, "cam");
+  ASSERT_TRUE(second.ok());
+  EXPECT_NE(second->image.mat().data, kept_pixels);
+  EXPECT_EQ(cv::norm(kept->image.mat(), kept_image, cv::NORM_INF), 0.0);
+  cv::Mat depth = kept->depth.mat().clone(), expected = kept_depth;
+  cv::patchNaNs(depth, -1.0);
+  cv::patchNaNs(expected, -1.0);
+  EXPECT_EQ(cv::norm(depth, expected, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(second->image.mat(), kept_image, cv::NORM_INF), 0.0);
+  // Once the first frame is dropped, its pixels are reused.
+  kept = Error(ErrorCode::kNotFound, "dropped");
+  Result<CameraFrame> third = renderer.RenderCamera(snapshot, "cam");
+  ASSERT_TRUE(third.ok());
+  EXPECT_EQ(third->image.mat().data, kept_pixels);
+  EXPECT_EQ(cv::norm(third->image.mat(), kept_image, cv::NORM_INF), 0.0);
+}
+
+TEST(SampleStream, SinglePrecisionGaussianIsTheSameDraw) {
+  SampleStream a(3, kDomainNoise, 17), b(3, kDomainNoise, 17);
+  double sum = 0.0, sum2 = 0.0;
+  constexpr int kDraws = 20000;
+  for (int i = 0; i < kDraws; ++i) {
+    const double exact = a.Gaussian();
+    const float fast = b.GaussianFloat();
+    ASSERT_NEAR(fast, exact, 2e-5 * (1.0 + std::abs(exact))) << "draw " << i;
+    sum += fast;
+    sum2 += static_cast<double>(fast) * fast;
+  }
+  EXPECT_NEAR(sum / kDraws, 0.0, 0.03);
+  EXPECT_NEAR(sum2 / kDraws, 1.0, 0.03);
 }
 
 TEST(Renderer, UnknownCameraAndBadSnapshotsAreErrors) {

@@ -42,6 +42,13 @@ class SampleStream {
     const double u2 = Uniform();
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
   }
+  // Gaussian() evaluated in single precision from the same two uniforms (so the same draw to within
+  // float rounding, about 1e-6), several times cheaper: for camera noise, which is rounded to 8 bits.
+  float GaussianFloat() {
+    const float u1 = static_cast<float>(1.0 - Uniform());  // (0, 1]
+    const float u2 = static_cast<float>(Uniform());
+    return std::sqrt(-2.0f * std::log(u1)) * std::cos(2.0f * std::numbers::pi_v<float> * u2);
+  }
 
  private:
   uint64_t state_;

@@ -7,6 +7,22 @@
 namespace presight::sim {
 namespace {
 constexpr double kPi = std::numbers::pi;
+
+// x^m: by repeated squaring for whole exponents up to 4096 (the usual Phong exponents; equal to
+// std::pow to a few ulp, several times faster), std::pow otherwise.
+double PowerOf(double x, double m) {
+  if (m >= 0.0 && m <= 4096.0 && m == std::floor(m)) {
+    unsigned n = static_cast<unsigned>(m);
+    double result = 1.0, base = x;
+    while (n != 0) {
+      if ((n & 1u) != 0) result *= base;
+      base *= base;
+      n >>= 1;
+    }
+    return result;
+  }
+  return std::pow(x, m);
+}
 }  // namespace
 
 LinearTextures::LinearTextures(std::shared_ptr<const std::vector<model::Texture>> textures) : source_(textures) {
@@ -196,13 +212,26 @@ DirectLight ComputeDirectLight(const EmbreeScene& scene, const model::PosedLight
   return out;
 }
 
+SpecularLight::SpecularLight(const model::PosedLight& light)
+    : posed(&light),
+      axis(light.world_from_light.RotateVector(Eigen::Vector3d::UnitZ())),
+      centre(light.world_from_light.translation()),
+      cos_inner(std::cos(light.light.spot_inner)),
+      cos_outer(std::cos(light.light.spot_outer)) {}
+
 Eigen::Vector3f SpecularFromLight(const model::PosedLight& posed, const Eigen::Vector3d& point,
                                   const Eigen::Vector3d& normal, const Eigen::Vector3d& to_eye, float k_s,
                                   float shininess) {
-  const model::Light& light = posed.light;
+  return SpecularFromLight(SpecularLight(posed), point, normal, to_eye, k_s, shininess);
+}
+
+Eigen::Vector3f SpecularFromLight(const SpecularLight& prepared, const Eigen::Vector3d& point,
+                                  const Eigen::Vector3d& normal, const Eigen::Vector3d& to_eye, float k_s,
+                                  float shininess) {
+  const model::Light& light = prepared.posed->light;
   if (!light.on || k_s <= 0.0f) return Eigen::Vector3f::Zero();
-  const Eigen::Vector3d light_z = posed.world_from_light.RotateVector(Eigen::Vector3d::UnitZ());
-  const Eigen::Vector3d d = posed.world_from_light.translation() - point;
+  const Eigen::Vector3d& light_z = prepared.axis;
+  const Eigen::Vector3d d = prepared.centre - point;
   const double dist2 = d.squaredNorm();
   if (dist2 <= 0.0) return Eigen::Vector3f::Zero();
   const Eigen::Vector3d to_light = d / std::sqrt(dist2);
@@ -216,18 +245,22 @@ Eigen::Vector3f SpecularFromLight(const model::PosedLight& posed, const Eigen::V
   } else {
     double falloff = 1.0;
     if (light.kind == model::Light::Kind::kSpot) {
-      const double angle = std::acos(std::clamp(cos_light, -1.0, 1.0));
-      if (angle >= light.spot_outer) return Eigen::Vector3f::Zero();
-      if (angle > light.spot_inner && light.spot_outer > light.spot_inner) {
-        const double t = (light.spot_outer - angle) / (light.spot_outer - light.spot_inner);
-        falloff = t * t * (3.0 - 2.0 * t);
+      // The angle only inside the cone's soft edge (cosines order the angles outside it).
+      if (cos_light <= prepared.cos_outer) return Eigen::Vector3f::Zero();
+      if (cos_light < prepared.cos_inner) {
+        const double angle = std::acos(std::clamp(cos_light, -1.0, 1.0));
+        if (angle >= light.spot_outer) return Eigen::Vector3f::Zero();
+        if (angle > light.spot_inner && light.spot_outer > light.spot_inner) {
+          const double t = (light.spot_outer - angle) / (light.spot_outer - light.spot_inner);
+          falloff = t * t * (3.0 - 2.0 * t);
+        }
       }
     }
     e = light.intensity * static_cast<float>(falloff * cos_receiver / dist2);
   }
   const Eigen::Vector3d half = (to_light + to_eye).normalized();
   const double h_dot_n = std::max(0.0, half.dot(normal));
-  return e * static_cast<float>(k_s / kPi * std::pow(h_dot_n, static_cast<double>(shininess)));
+  return e * static_cast<float>(k_s / kPi * PowerOf(h_dot_n, static_cast<double>(shininess)));
 }
 
 }  // namespace presight::sim

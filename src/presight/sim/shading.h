@@ -74,6 +74,21 @@ Eigen::Vector3f SpecularFromLight(const model::PosedLight& light, const Eigen::V
                                   const Eigen::Vector3d& normal, const Eigen::Vector3d& to_eye, float k_s,
                                   float shininess);
 
+// SpecularFromLight's per-light constants (the light's axis and centre in the world), computed once
+// per frame so that the per-pixel evaluation rotates nothing.
+struct SpecularLight {
+  explicit SpecularLight(const model::PosedLight& posed);
+  const model::PosedLight* posed;
+  Eigen::Vector3d axis;         // the light's +z in the world
+  Eigen::Vector3d centre;       // the light's origin in the world
+  double cos_inner, cos_outer;  // cosines of a spot's cone angles
+};
+
+// SpecularFromLight(*light.posed, point, normal, to_eye, k_s, shininess), the same value.
+Eigen::Vector3f SpecularFromLight(const SpecularLight& light, const Eigen::Vector3d& point,
+                                  const Eigen::Vector3d& normal, const Eigen::Vector3d& to_eye, float k_s,
+                                  float shininess);
+
 // A ray offset [m] that keeps secondary rays from hitting their own surface, for a point at `point`.
 double RayEpsilon(const Eigen::Vector3d& point);
 
