@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 #include <set>
+#include <tuple>
 
 #include "presight/util/text.h"
 
@@ -13,6 +14,7 @@ namespace {
 struct SubTriangle {
   Eigen::Vector3f p[3];
   Eigen::Vector3f n[3];
+  Eigen::Vector2f uv[3];  // the source mesh's texture coordinates
   int source = 0;
 };
 
@@ -23,18 +25,19 @@ void Subdivide(const SubTriangle& t, double max_edge, int depth, std::vector<Sub
     out.push_back(t);
     return;
   }
-  // The midpoint of an edge: position and normal.
+  // The midpoint of an edge: position, normal and texture coordinates.
   auto mid = [&](int a, int b) {
-    return std::make_pair(Eigen::Vector3f(0.5f * (t.p[a] + t.p[b])), Eigen::Vector3f((t.n[a] + t.n[b]).normalized()));
+    return std::make_tuple(Eigen::Vector3f(0.5f * (t.p[a] + t.p[b])), Eigen::Vector3f((t.n[a] + t.n[b]).normalized()),
+                           Eigen::Vector2f(0.5f * (t.uv[a] + t.uv[b])));
   };
-  const auto [p01, n01] = mid(0, 1);
-  const auto [p12, n12] = mid(1, 2);
-  const auto [p20, n20] = mid(2, 0);
+  const auto [p01, n01, t01] = mid(0, 1);
+  const auto [p12, n12, t12] = mid(1, 2);
+  const auto [p20, n20, t20] = mid(2, 0);
   const SubTriangle children[4] = {
-      {{t.p[0], p01, p20}, {t.n[0], n01, n20}, t.source},
-      {{p01, t.p[1], p12}, {n01, t.n[1], n12}, t.source},
-      {{p20, p12, t.p[2]}, {n20, n12, t.n[2]}, t.source},
-      {{p01, p12, p20}, {n01, n12, n20}, t.source},
+      {{t.p[0], p01, p20}, {t.n[0], n01, n20}, {t.uv[0], t01, t20}, t.source},
+      {{p01, t.p[1], p12}, {n01, t.n[1], n12}, {t01, t.uv[1], t12}, t.source},
+      {{p20, p12, t.p[2]}, {n20, n12, t.n[2]}, {t20, t12, t.uv[2]}, t.source},
+      {{p01, p12, p20}, {n01, n12, n20}, {t01, t12, t20}, t.source},
   };
   for (const SubTriangle& c : children) Subdivide(c, max_edge, depth + 1, out);
 }
@@ -126,6 +129,7 @@ Result<TextureAtlas> BuildTextureAtlas(const std::vector<AtlasPart>& parts, cons
       for (int k = 0; k < 3; ++k) {
         s.p[k] = mesh.positions[tri[k]];
         s.n[k] = mesh.normals[tri[k]];
+        s.uv[k] = mesh.uvs[tri[k]];
       }
       s.source = t;
       Subdivide(s, options.max_edge, 0, subtriangles[i]);
@@ -183,6 +187,7 @@ Result<TextureAtlas> BuildTextureAtlas(const std::vector<AtlasPart>& parts, cons
   // One mesh per part with three vertices per (sub)triangle.
   std::vector<model::TriangleMesh> meshes(parts.size());
   std::vector<std::vector<int>> sources(parts.size());
+  std::vector<std::vector<Eigen::Vector2f>> source_uvs(parts.size());
   for (const Chart& c : charts) {
     const SubTriangle& s = subtriangles[c.part][c.triangle];
     model::TriangleMesh& mesh = meshes[c.part];
@@ -190,6 +195,7 @@ Result<TextureAtlas> BuildTextureAtlas(const std::vector<AtlasPart>& parts, cons
     for (int k = 0; k < 3; ++k) {
       mesh.positions.push_back(s.p[k]);
       mesh.normals.push_back(s.n[k]);
+      source_uvs[c.part].push_back(s.uv[k]);
       mesh.uvs.emplace_back(static_cast<float>((c.x + c.q[k].x()) / atlas.width),
                             static_cast<float>((c.y + c.q[k].y()) / atlas.height));
     }
@@ -202,6 +208,7 @@ Result<TextureAtlas> BuildTextureAtlas(const std::vector<AtlasPart>& parts, cons
     layout.texel_size = parts[i].texel_size * scale;
     layout.mesh = std::make_shared<const model::TriangleMesh>(std::move(meshes[i]));
     layout.source_triangle = std::move(sources[i]);
+    layout.source_uvs = std::move(source_uvs[i]);
     atlas.index_of_part[layout.part_id] = static_cast<int>(atlas.parts.size());
     atlas.parts.push_back(std::move(layout));
   }

@@ -45,6 +45,9 @@ struct AtlasPartLayout {
   std::shared_ptr<const model::TriangleMesh> mesh;  // atlas coordinates in uvs
   // For each triangle of `mesh`, the triangle of the source mesh it comes from.
   std::vector<int> source_triangle;
+  // For each vertex of `mesh`, the source mesh's own texture coordinates there (interpolated where a
+  // triangle was split), for looking up the part's material texture.
+  std::vector<Eigen::Vector2f> source_uvs;
 };
 
 struct TextureAtlas {

@@ -2,14 +2,30 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "presight/predict/baselines.h"
 #include "presight/util/text.h"
 
 namespace presight::predict {
 
+Status AtlasMemoryOptions::Validate() const {
+  if (layout.max_size < 16 || layout.gutter < 1 || !(layout.max_edge > 0.0)) {
+    return Error(ErrorCode::kInvalidArgument, "display: atlas layout needs max_size >= 16, gutter >= 1, max_edge > 0");
+  }
+  if (!std::isfinite(texels_per_pixel) || texels_per_pixel <= 0.0 || !std::isfinite(min_distance) ||
+      min_distance <= 0.0) {
+    return Error(ErrorCode::kInvalidArgument, "display: atlas texels_per_pixel and min_distance must be > 0");
+  }
+  render::AtlasBakeOptions bake;
+  bake.older_weight = older_weight;
+  bake.occluder_margin = occluder_margin;
+  return bake.Validate();
+}
+
 Status DisplayOptions::Validate() const {
   PRESIGHT_TRY(projective.Validate());
+  PRESIGHT_TRY(atlas.Validate());
   PRESIGHT_TRY(memory.Validate());
   if (!std::isfinite(lighting_change_fraction) || lighting_change_fraction <= 0.0 || lighting_change_fraction > 1.0) {
     return Error(ErrorCode::kInvalidArgument, "display: lighting_change_fraction must be in (0, 1]");
@@ -26,6 +42,68 @@ PredictiveDisplay::PredictiveDisplay(std::unique_ptr<model::Scene> scene, const 
 
 PredictiveDisplay::~PredictiveDisplay() = default;
 
+namespace {
+
+// Every part the scene can show (the initial snapshot, with the arm, and the parts hidden at first),
+// with the texel size that matches the nearest camera's resolution there.
+Result<photometry::TextureAtlas> LayOutAtlas(const model::Scene& scene, const model::SceneSnapshot& initial,
+                                             const AtlasMemoryOptions& options) {
+  std::vector<photometry::AtlasPart> parts;
+  std::set<int> ids;
+  auto texel_size = [&](const model::TriangleMesh& mesh, const Rigid3& world_from_part) {
+    const Eigen::AlignedBox3d bounds = mesh.Bounds();
+    Eigen::AlignedBox3d world;
+    for (int corner = 0; corner < 8; ++corner) {
+      world.extend(world_from_part * bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)));
+    }
+    double best = 0.005;
+    bool found = false;
+    for (const model::PosedCamera& camera : initial.cameras) {
+      const double distance = std::max(options.min_distance, std::sqrt(world.squaredExteriorDistance(
+                                                                 camera.world_from_camera.translation())));
+      const double size = distance / (camera.spec.model.fx * options.texels_per_pixel);
+      if (!found || size < best) best = size;
+      found = true;
+    }
+    return best;
+  };
+  for (const model::PosedPart& part : initial.parts) {
+    if (part.mesh == nullptr || part.mesh->triangles.empty() || !ids.insert(part.part_id).second) continue;
+    parts.push_back({part.part_id, part.mesh, texel_size(*part.mesh, part.world_from_part)});
+  }
+  for (const model::SceneObject& object : scene.objects) {
+    for (const model::Part& part : object.parts) {
+      if (part.mesh == nullptr || part.mesh->triangles.empty() || !ids.insert(part.part_id).second) continue;
+      parts.push_back({part.part_id, part.mesh, texel_size(*part.mesh, Rigid3())});
+    }
+  }
+  if (parts.empty()) return Error(ErrorCode::kInvalidArgument, "display: the model has no surface to texture");
+  return photometry::BuildTextureAtlas(parts, options.layout);
+}
+
+}  // namespace
+
+render::AtlasBakeOptions PredictiveDisplay::BakeOptions() const {
+  render::AtlasBakeOptions bake;
+  bake.depth_tolerance = options_.projective.depth_tolerance;
+  bake.depth_tolerance_relative = options_.projective.depth_tolerance_relative;
+  bake.min_cos_angle = options_.projective.min_cos_angle;
+  bake.untextured_part_ids = options_.projective.untextured_part_ids;
+  bake.older_weight = options_.atlas.older_weight;
+  bake.occluder_margin = options_.atlas.occluder_margin;
+  return bake;
+}
+
+Status PredictiveDisplay::DrawWith(Texturing texturing, const model::SceneSnapshot& snapshot,
+                                   const render::RenderCamera& view, const render::ProjectiveOptions& projective,
+                                   render::RenderTarget& target) {
+  if (texturing == Texturing::kAtlas) {
+    return atlas_->Draw(snapshot, view, projective.draw, projective.fill_untextured_with_model, target);
+  }
+  PRESIGHT_TRY(memory_.Upload(*renderer_));
+  return renderer_->DrawProjective(snapshot, view, projective, target);
+}
+
 Result<std::unique_ptr<PredictiveDisplay>> PredictiveDisplay::Create(const model::Scene& local_model,
                                                                      const DisplayOptions& options) {
   PRESIGHT_TRY(options.Validate());
@@ -34,6 +112,11 @@ Result<std::unique_ptr<PredictiveDisplay>> PredictiveDisplay::Create(const model
       new PredictiveDisplay(std::make_unique<model::Scene>(local_model), options));
   PRESIGHT_ASSIGN_OR_RETURN(display->renderer_, render::SceneRenderer::Create());
   PRESIGHT_ASSIGN_OR_RETURN(display->reprojection_renderer_, render::SceneRenderer::Create());
+  const model::Scene& scene = *display->scene_;
+  PRESIGHT_ASSIGN_OR_RETURN(const model::SceneSnapshot initial, scene.Snapshot(scene.InitialState()));
+  PRESIGHT_ASSIGN_OR_RETURN(photometry::TextureAtlas layout, LayOutAtlas(scene, initial, options.atlas));
+  PRESIGHT_ASSIGN_OR_RETURN(display->atlas_,
+                            render::AtlasRenderer::Create(std::move(layout), initial, options.projective.draw));
   return display;
 }
 
@@ -82,10 +165,11 @@ Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
   ReceiveResult result;
   const bool predict_first = options_.monitor_enabled && !memory_.keyframes().empty();
   if (predict_first) {
-    PRESIGHT_TRY(memory_.Upload(*renderer_));
     render::ProjectiveOptions projective = options_.projective;
     projective.fill_untextured_with_model = false;
-    PRESIGHT_TRY(renderer_->DrawProjective(at_capture, source_view, projective, *source_target_));
+    projective.draw.write_depth = true;
+    projective.draw.write_ids = true;
+    PRESIGHT_TRY(DrawWith(options_.texturing, at_capture, source_view, projective, *source_target_));
   } else {
     PRESIGHT_TRY(renderer_->DrawModel(at_capture, source_view, options_.projective.draw, *source_target_));
   }
@@ -123,17 +207,21 @@ Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
           static_cast<double>(report.newly_changed.size()) >= options_.lighting_change_fraction * judged &&
           report.newly_changed.size() >= 2) {
         memory_.ForgetOlder();
+        atlas_->ForgetAll();
         result.forgot_older = true;
       } else if (!report.newly_changed.empty()) {
         memory_.Invalidate(report.newly_changed);
+        atlas_->Forget(report.newly_changed);
       }
       for (int part : report.newly_changed) monitor_.Reset(part);
       result.accuracy = std::move(report);
     }
   }
 
+  render::SourceImage source = keyframe.source;
   PRESIGHT_TRY(memory_.Add(std::move(keyframe)));
-  PRESIGHT_TRY(memory_.Upload(*renderer_));
+  if (options_.texturing == Texturing::kProjective) PRESIGHT_TRY(memory_.Upload(*renderer_));
+  PRESIGHT_TRY(atlas_->Bake(source, at_capture, BakeOptions()));
   render::SourceImage newest = memory_.keyframes().front().source;
   newest.weight = 1.0;
   PRESIGHT_TRY(reprojection_renderer_->SetSource(0, newest, at_capture));
@@ -143,8 +231,13 @@ Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
 }
 
 Status PredictiveDisplay::Render(double t_p, const render::RenderCamera& view, render::RenderTarget& target) {
+  return RenderWith(options_.texturing, t_p, view, target);
+}
+
+Status PredictiveDisplay::RenderWith(Texturing texturing, double t_p, const render::RenderCamera& view,
+                                     render::RenderTarget& target) {
   PRESIGHT_ASSIGN_OR_RETURN(const model::SceneSnapshot now, SnapshotAt(t_p, /*measured_arm=*/false));
-  return renderer_->DrawProjective(now, view, options_.projective, target);
+  return DrawWith(texturing, now, view, options_.projective, target);
 }
 
 Status PredictiveDisplay::RenderStereo(double t_p, const Rigid3& world_from_head, const CameraModel& eye, double ipd,
@@ -155,7 +248,7 @@ Status PredictiveDisplay::RenderStereo(double t_p, const Rigid3& world_from_head
     camera.model = eye;
     camera.world_from_camera =
         world_from_head * Rigid3::Translation(Eigen::Vector3d((side == 0 ? -0.5 : 0.5) * ipd, 0.0, 0.0));
-    PRESIGHT_TRY(renderer_->DrawProjective(now, camera, options_.projective, side == 0 ? left : right));
+    PRESIGHT_TRY(DrawWith(options_.texturing, now, camera, options_.projective, side == 0 ? left : right));
   }
   return OkStatus();
 }

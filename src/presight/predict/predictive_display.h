@@ -11,11 +11,16 @@
 //     camera's pose, with the real (undistorted) image (accuracy_monitor.h); surfaces it flags lose
 //     their older texture; then the image becomes the newest keyframe of the texture memory
 //     (texture_memory.h), with the part coverage of the model at t_r seen from the source camera.
-//   Render(t_p, view): the model at t_p drawn from the display camera, each surface textured from the
-//     keyframes by projective texture mapping with visibility at each keyframe's t_r
-//     (render/scene_renderer.h): a surface hidden at t_r takes no texture from its occluder; the arm's
-//     pixels in a delayed image texture only the arm's model at t_r (so they do not smear onto the
-//     background), and the arm is drawn at t_p, carrying its texture.
+//     With the texture-space memory (Texturing::kAtlas, the default) the image is also baked once into
+//     the atlas of the model (render/atlas_renderer.h): every surface point it saw at t_r, in its part's
+//     frame, blended into what earlier images left there (the newest dominates).
+//   Render(t_p, view): the model at t_p drawn from the display camera. kAtlas: one textured draw of the
+//     model with the atlas, so surfaces keep the texture of every image that ever saw them and moving
+//     parts (the arm) carry theirs. kProjective: each surface textured from the keyframes by projective
+//     texture mapping with visibility at each keyframe's t_r (render/scene_renderer.h). Either way a
+//     surface hidden at t_r takes no texture from its occluder; the arm's pixels in a delayed image
+//     texture only the arm's model at t_r (so they do not smear onto the background), and the arm is
+//     drawn at t_p, carrying its texture.
 //   RenderStereo: the same for two eyes of a head-mounted display.
 //   RenderDepthReprojection: baseline D2 (baselines.h) - the newest image reprojected onto the model
 //     frozen at its t_r, with no motion and no memory.
@@ -32,9 +37,11 @@
 #include "presight/image/image.h"
 #include "presight/model/scene.h"
 #include "presight/model/world_timeline.h"
+#include "presight/photometry/texture_atlas.h"
 #include "presight/predict/accuracy_monitor.h"
 #include "presight/predict/joint_history.h"
 #include "presight/predict/texture_memory.h"
+#include "presight/render/atlas_renderer.h"
 #include "presight/render/render_camera.h"
 #include "presight/render/render_target.h"
 #include "presight/render/scene_renderer.h"
@@ -51,7 +58,29 @@ struct ReceivedImage {
   std::optional<robot::JointVector> joints;  // the arm's measured joint angles at t_r
 };
 
+// How Render textures the model.
+enum class Texturing {
+  kAtlas,       // the texture-space memory: one atlas lookup per pixel
+  kProjective,  // projective texture mapping from up to four keyframes per pixel
+};
+
+// The texture-space memory. Its visibility tolerances, grazing limit, untextured parts, outputs and
+// fill of untextured pixels are those of DisplayOptions::projective, which mean the same there.
+struct AtlasMemoryOptions {
+  photometry::AtlasOptions layout;  // atlas size limit, gutters, triangle splitting
+  // Texel size of a part: its distance from the nearest camera of the scene (at least min_distance)
+  // over (that camera's fx times texels_per_pixel), scaled up together when the atlas is full.
+  double texels_per_pixel = 1.0;
+  double min_distance = 0.3;  // [m]
+  double older_weight = 0.05;  // render::AtlasBakeOptions::older_weight
+  int occluder_margin = 1;     // render::AtlasBakeOptions::occluder_margin
+
+  Status Validate() const;
+};
+
 struct DisplayOptions {
+  Texturing texturing = Texturing::kAtlas;
+  AtlasMemoryOptions atlas;
   render::ProjectiveOptions projective;
   TextureMemoryOptions memory;
   AccuracyMonitorOptions monitor;
@@ -88,18 +117,27 @@ class PredictiveDisplay {
   Result<ReceiveResult> Receive(const ReceivedImage& image);
 
   Status Render(double t_p, const render::RenderCamera& view, render::RenderTarget& target);
+  // Render with a given texturing, whatever the options chose (both memories are kept), e.g. to
+  // compare the two in one process.
+  Status RenderWith(Texturing texturing, double t_p, const render::RenderCamera& view,
+                    render::RenderTarget& target);
   // Left and right eye cameras: `eye` (intrinsics) at world_from_head * (-/+ ipd/2 along x).
   Status RenderStereo(double t_p, const Rigid3& world_from_head, const CameraModel& eye, double ipd,
                       render::RenderTarget& left, render::RenderTarget& right);
   // Baseline D2. kUnavailable before the first image.
   Status RenderDepthReprojection(const render::RenderCamera& view, render::RenderTarget& target);
 
+  // The keyframes (kept for either texturing; uploaded for projective draws only).
   const TextureMemory& memory() const { return memory_; }
   const AccuracyMonitor& monitor() const { return monitor_; }
   const render::SceneRenderer& renderer() const { return *renderer_; }
+  const render::AtlasRenderer& atlas() const { return *atlas_; }
 
  private:
   PredictiveDisplay(std::unique_ptr<model::Scene> scene, const DisplayOptions& options);
+  Status DrawWith(Texturing texturing, const model::SceneSnapshot& snapshot, const render::RenderCamera& view,
+                  const render::ProjectiveOptions& projective, render::RenderTarget& target);
+  render::AtlasBakeOptions BakeOptions() const;
 
   std::unique_ptr<model::Scene> scene_;  // the timeline points into it
   DisplayOptions options_;
@@ -109,6 +147,7 @@ class PredictiveDisplay {
   AccuracyMonitor monitor_;
   std::unique_ptr<render::SceneRenderer> renderer_;
   std::unique_ptr<render::SceneRenderer> reprojection_renderer_;
+  std::unique_ptr<render::AtlasRenderer> atlas_;
   std::unique_ptr<render::RenderTarget> source_target_;  // the source camera's size, for monitor and coverage
   std::optional<model::SceneSnapshot> newest_snapshot_;
 };

@@ -90,7 +90,8 @@ render::RenderCamera Camera() {
   return camera;
 }
 
-class PredictiveDisplayTest : public ::testing::Test {
+// Every test runs with both texturings: the texture-space memory and projective texture mapping.
+class PredictiveDisplayTest : public ::testing::TestWithParam<Texturing> {
  protected:
   void SetUp() override {
     auto context = render::EglContext::CreateHeadless();
@@ -129,8 +130,9 @@ class PredictiveDisplayTest : public ::testing::Test {
     return image;
   }
 
-  static DisplayOptions Options() {
+  DisplayOptions Options() const {
     DisplayOptions options;
+    options.texturing = GetParam();
     options.projective.draw.shading = render::Shading::kUnlit;
     options.projective.fill_untextured_with_model = false;
     return options;
@@ -168,7 +170,7 @@ int RedOnTheWall(const Image& colour, const Mask& textured, const Image& part_id
   return red;
 }
 
-TEST_F(PredictiveDisplayTest, TheArmMaskKeepsTheArmOffTheBackground) {
+TEST_P(PredictiveDisplayTest, TheArmMaskKeepsTheArmOffTheBackground) {
   auto display = PredictiveDisplay::Create(scene_, Options());
   ASSERT_TRUE(display.ok()) << display.error().message();
   // The operator commanded the arm into view at t = 1 and away again at t = 3.
@@ -218,7 +220,7 @@ TEST_F(PredictiveDisplayTest, TheArmMaskKeepsTheArmOffTheBackground) {
   EXPECT_EQ(stale_arm, arm_pixels);
 }
 
-TEST_F(PredictiveDisplayTest, TextureMemoryKeepsWhatTheNewestImageDoesNotSee) {
+TEST_P(PredictiveDisplayTest, TextureMemoryKeepsWhatTheNewestImageDoesNotSee) {
   auto display = PredictiveDisplay::Create(scene_, Options());
   ASSERT_TRUE(display.ok()) << display.error().message();
   ASSERT_TRUE((*display)->AddCommandedJoints(0.0, ArmAway()).ok());
@@ -260,7 +262,7 @@ TEST_F(PredictiveDisplayTest, TextureMemoryKeepsWhatTheNewestImageDoesNotSee) {
   EXPECT_GT(*psnr, 30.0);
 }
 
-TEST_F(PredictiveDisplayTest, StereoGivesTwoEyesAndBadImagesAreRefused) {
+TEST_P(PredictiveDisplayTest, StereoGivesTwoEyesAndBadImagesAreRefused) {
   auto display = PredictiveDisplay::Create(scene_, Options());
   ASSERT_TRUE(display.ok());
   ASSERT_TRUE((*display)->AddCommandedJoints(0.0, ArmAway()).ok());
@@ -281,6 +283,12 @@ TEST_F(PredictiveDisplayTest, StereoGivesTwoEyesAndBadImagesAreRefused) {
   EXPECT_NE(refused.error().message().find("160x120"), std::string::npos) << refused.error().message();
   EXPECT_EQ((*display)->memory().keyframes().size(), 1u);  // nothing stored is lost
 }
+
+INSTANTIATE_TEST_SUITE_P(Texturings, PredictiveDisplayTest,
+                         ::testing::Values(Texturing::kAtlas, Texturing::kProjective),
+                         [](const ::testing::TestParamInfo<Texturing>& param_info) {
+                           return param_info.param == Texturing::kAtlas ? std::string("Atlas") : std::string("Projective");
+                         });
 
 TEST(TextureMemoryTest, KeepsTheNewestAndOlderFramesThatAddCoverage) {
   TextureMemory memory;

@@ -1,0 +1,788 @@
+#include "presight/render/atlas_renderer.h"
+
+#include <epoxy/gl.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <limits>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "presight/image/colour.h"
+#include "presight/util/text.h"
+
+namespace presight::render {
+namespace {
+
+// Texture space: the atlas coordinates (u, v) in [0, 1] are the window position; v grows with the row.
+constexpr const char* kBakeVertexShader = R"(
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec2 a_uv;
+uniform mat4 u_source_from_part;
+out vec3 v_position_in_source;
+out vec3 v_normal_in_source;
+void main() {
+  v_position_in_source = (u_source_from_part * vec4(a_position, 1.0)).xyz;
+  v_normal_in_source = mat3(u_source_from_part) * a_normal;
+  gl_Position = vec4(a_uv * 2.0 - 1.0, 0.0, 1.0);
+}
+)";
+
+constexpr const char* kBakeFragmentShader = R"(
+in vec3 v_position_in_source;
+in vec3 v_normal_in_source;
+layout(location = 0) out vec4 o_sum;  // (w c, w), added to the accumulation (older terms scaled)
+uniform sampler2D u_source_image;     // RGBA8, the mask in alpha
+uniform sampler2D u_visibility;       // R32F camera-frame z at t_r
+uniform vec4 u_intrinsics;            // fx, fy, cx, cy
+uniform vec4 u_size;                  // width, height, 1 / width, 1 / height
+uniform vec4 u_radial;                // k1, k2, k3, 0
+uniform vec4 u_rational;              // k4, k5, k6, 0
+uniform vec2 u_tangential;            // p1, p2
+uniform vec4 u_visibility_intrinsics;
+uniform vec2 u_visibility_size;
+uniform vec4 u_depth_test;  // absolute tolerance, relative tolerance, near plane, min cos angle
+uniform int u_margin;
+
+// The depth of the texel's tangent plane along the ray through visibility-map pixel t, compared with
+// what the map holds there: -1 something in front, +1 the surface ends (something behind), 0 the same.
+int Compare(ivec2 t, vec3 n, float plane) {
+  vec4 vi = u_visibility_intrinsics;
+  vec3 ray = vec3((vec2(t) - vi.zw) / vi.xy, 1.0);
+  float denom = dot(n, ray);
+  float z_plane = denom < -1e-4 ? plane / denom : v_position_in_source.z;
+  float z_visible = texelFetch(u_visibility, t, 0).r;
+  float tolerance = u_depth_test.x + u_depth_test.y * z_plane;
+  return z_visible < z_plane - tolerance ? -1 : (z_visible > z_plane + tolerance ? 1 : 0);
+}
+
+void main() {
+  vec3 p = v_position_in_source;
+  if (p.z <= u_depth_test.z) discard;
+  vec3 n = normalize(v_normal_in_source);
+  float cos_angle = -dot(n, normalize(p));
+  if (cos_angle < u_depth_test.w) discard;
+  vec2 xy = p.xy / p.z;
+  vec4 vi = u_visibility_intrinsics;
+  vec2 at = vi.xy * xy + vi.zw;
+  ivec2 nearest = ivec2(floor(at + 0.5));
+  ivec2 low = ivec2(floor(at));
+  ivec2 size = ivec2(u_visibility_size);
+  if (any(lessThan(min(nearest, low) - u_margin, ivec2(0))) ||
+      any(greaterThanEqual(max(nearest, low + 1) + u_margin, size))) discard;
+  float plane = dot(n, p);
+  for (int dy = -u_margin; dy <= u_margin; ++dy) {
+    for (int dx = -u_margin; dx <= u_margin; ++dx) {
+      if (Compare(nearest + ivec2(dx, dy), n, plane) < 0) discard;
+    }
+  }
+  for (int k = 0; k < 4; ++k) {
+    if (Compare(low + ivec2(k & 1, k >> 1), n, plane) != 0) discard;
+  }
+  float r2 = dot(xy, xy);
+  vec4 kr = u_radial;
+  vec4 kq = u_rational;
+  vec2 pt = u_tangential;
+  float radial = (1.0 + r2 * (kr.x + r2 * (kr.y + r2 * kr.z))) / (1.0 + r2 * (kq.x + r2 * (kq.y + r2 * kq.z)));
+  vec2 d = xy * radial + vec2(2.0 * pt.x * xy.x * xy.y + pt.y * (r2 + 2.0 * xy.x * xy.x),
+                              pt.x * (r2 + 2.0 * xy.y * xy.y) + 2.0 * pt.y * xy.x * xy.y);
+  vec2 pixel = u_intrinsics.xy * d + u_intrinsics.zw;
+  if (pixel.x < 0.0 || pixel.y < 0.0 || pixel.x > u_size.x - 1.0 || pixel.y > u_size.y - 1.0) discard;
+  vec4 colour = texture(u_source_image, (pixel + 0.5) * u_size.zw);
+  if (colour.a < 0.999) discard;
+  float w = cos_angle / p.z;
+  o_sum = vec4(w * colour.rgb, w);
+}
+)";
+
+// Writes zero over a part's charts (Forget).
+constexpr const char* kClearVertexShader = R"(
+layout(location = 2) in vec2 a_uv;
+void main() { gl_Position = vec4(a_uv * 2.0 - 1.0, 0.0, 1.0); }
+)";
+constexpr const char* kClearFragmentShader = R"(
+layout(location = 0) out vec4 o_sum;
+void main() { o_sum = vec4(0.0); }
+)";
+
+// The model view in texture space: the fill meshes carry atlas coordinates in position.xy and the
+// source mesh's texture coordinates in uv.
+constexpr const char* kFillVertexShader = R"(
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec2 a_uv;
+out vec3 v_normal_in_part;
+out vec2 v_uv;
+void main() {
+  v_normal_in_part = a_normal;
+  v_uv = a_uv;
+  gl_Position = vec4(a_position.xy * 2.0 - 1.0, 0.0, 1.0);
+}
+)";
+constexpr const char* kFillFragmentShader = R"(
+in vec3 v_normal_in_part;
+in vec2 v_uv;
+layout(location = 0) out vec4 o_colour;
+uniform vec3 u_albedo;  // linear
+uniform int u_has_texture;
+uniform sampler2D u_albedo_texture;
+uniform float u_uv_scale;
+uniform int u_shading;
+uniform vec3 u_up_in_part;
+uniform vec2 u_light;  // ground, sky
+vec3 EncodeSrgb(vec3 linear) {
+  linear = clamp(linear, 0.0, 1.0);
+  vec3 low = linear * 12.92;
+  vec3 high = 1.055 * pow(linear, vec3(1.0 / 2.4)) - 0.055;
+  return mix(high, low, lessThanEqual(linear, vec3(0.0031308)));
+}
+void main() {
+  vec3 albedo = u_albedo;
+  if (u_has_texture != 0) albedo *= texture(u_albedo_texture, v_uv * u_uv_scale).rgb;
+  if (u_shading == 1) {
+    float t = 0.5 + 0.5 * dot(normalize(v_normal_in_part), u_up_in_part);
+    albedo *= mix(u_light.x, u_light.y, t);
+  }
+  o_colour = vec4(EncodeSrgb(albedo), 1.0);  // alpha: a chart covers the texel
+}
+)";
+
+constexpr const char* kFullScreenVertexShader = R"(
+void main() {
+  vec2 corner = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+  gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
+}
+)";
+constexpr const char* kResolveFragmentShader = R"(
+uniform sampler2D u_accumulation;
+uniform sampler2D u_model_fill;
+uniform usampler2D u_redirect;
+layout(location = 0) out vec4 o_colour;
+void main() {
+  ivec2 at = ivec2(texelFetch(u_redirect, ivec2(gl_FragCoord.xy), 0).xy);
+  vec4 sum = texelFetch(u_accumulation, at, 0);
+  vec3 fill = texelFetch(u_model_fill, at, 0).rgb;
+  o_colour = sum.a > 0.0 ? vec4(clamp(sum.rgb / sum.a, 0.0, 1.0), 1.0) : vec4(fill, 0.0);
+}
+)";
+
+// The visibility map: camera-frame z.
+constexpr const char* kDepthVertexShader = R"(
+layout(location = 0) in vec3 a_position;
+uniform mat4 u_clip_from_part;
+uniform vec4 u_camera_z_from_part;
+out float v_z;
+void main() {
+  v_z = dot(u_camera_z_from_part.xyz, a_position) + u_camera_z_from_part.w;
+  gl_Position = u_clip_from_part * vec4(a_position, 1.0);
+}
+)";
+constexpr const char* kDepthFragmentShader = R"(
+in float v_z;
+layout(location = 0) out vec4 o_z;
+void main() { o_z = vec4(v_z, 0.0, 0.0, 0.0); }
+)";
+
+constexpr const char* kDrawVertexShader = R"(
+layout(location = 0) in vec3 a_position;
+layout(location = 2) in vec2 a_uv;
+uniform mat4 u_clip_from_part;
+uniform vec4 u_camera_z_from_part;
+out vec2 v_uv;
+out float v_z;
+void main() {
+  v_uv = a_uv;
+  v_z = dot(u_camera_z_from_part.xyz, a_position) + u_camera_z_from_part.w;
+  gl_Position = u_clip_from_part * vec4(a_position, 1.0);
+}
+)";
+constexpr const char* kDrawFragmentShader = R"(
+layout(early_fragment_tests) in;
+in vec2 v_uv;
+in float v_z;
+layout(location = 0) out vec4 o_colour;
+layout(location = 1) out vec2 o_surface;
+layout(location = 2) out ivec2 o_ids;
+uniform sampler2D u_atlas;
+uniform int u_part_id;
+uniform int u_face_base;
+uniform vec4 u_constant;  // sRGB colour, 1 = use it (a part the atlas does not hold)
+uniform vec3 u_clear;
+void main() {
+  vec4 t = texture(u_atlas, v_uv);
+  t = mix(t, vec4(u_constant.rgb, 0.0), u_constant.w);
+#if FILL_WITH_MODEL
+  o_colour = vec4(t.rgb, 1.0);
+#else
+  o_colour = vec4(t.a > 0.0 ? t.rgb : u_clear, 1.0);
+#endif
+  o_surface = vec2(v_z, t.a);
+  o_ids = ivec2(u_part_id, u_face_base == 0 ? 0 : (u_face_base | gl_PrimitiveID));
+}
+)";
+
+void StoreMatrix(const Eigen::Matrix4d& m, float* out) {
+  const Eigen::Matrix4f f = m.cast<float>();
+  std::copy(f.data(), f.data() + 16, out);
+}
+
+void SetMatrix(const GlProgram& program, const char* name, const Eigen::Matrix4d& m) {
+  float matrix[16];
+  StoreMatrix(m, matrix);
+  glProgramUniformMatrix4fv(program.id(), program.Uniform(name), 1, GL_FALSE, matrix);
+}
+
+void SetZRow(const GlProgram& program, const Eigen::Matrix4d& camera_from_part) {
+  glProgramUniform4f(program.id(), program.Uniform("u_camera_z_from_part"), static_cast<float>(camera_from_part(2, 0)),
+                     static_cast<float>(camera_from_part(2, 1)), static_cast<float>(camera_from_part(2, 2)),
+                     static_cast<float>(camera_from_part(2, 3)));
+}
+
+unsigned MakeTexture(GLenum format, int width, int height, GLenum filter) {
+  unsigned texture = 0;
+  glCreateTextures(GL_TEXTURE_2D, 1, &texture);
+  glTextureStorage2D(texture, 1, format, width, height);
+  glTextureParameteri(texture, GL_TEXTURE_MIN_FILTER, filter);
+  glTextureParameteri(texture, GL_TEXTURE_MAG_FILTER, filter);
+  glTextureParameteri(texture, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTextureParameteri(texture, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  return texture;
+}
+
+Result<unsigned> MakeFramebuffer(unsigned texture, const std::string& what) {
+  unsigned framebuffer = 0;
+  glCreateFramebuffers(1, &framebuffer);
+  glNamedFramebufferTexture(framebuffer, GL_COLOR_ATTACHMENT0, texture, 0);
+  if (glCheckNamedFramebufferStatus(framebuffer, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    glDeleteFramebuffers(1, &framebuffer);
+    return Error(ErrorCode::kInternal, "the " + what + " framebuffer is incomplete");
+  }
+  return framebuffer;
+}
+
+// Texture-space drawing: no depth test, no culling (charts do not overlap).
+void BeginTextureSpace(unsigned framebuffer, int width, int height) {
+  glBindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+  glViewport(0, 0, width, height);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
+  glDisable(GL_SCISSOR_TEST);
+  glDisable(GL_BLEND);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+}
+
+// Whether any of the mesh's bounds can be seen by `camera` (a conservative frustum test of the 8 corners).
+bool MayBeInView(const Eigen::AlignedBox3d& bounds, const Rigid3& camera_from_part, const CameraModel& camera,
+                 double near_plane) {
+  int left = 0, right = 0, top = 0, bottom = 0, behind = 0;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d p =
+        camera_from_part * bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner));
+    if (p.z() < near_plane) {
+      ++behind;
+      continue;
+    }
+    const double u = camera.fx * p.x() / p.z() + camera.cx;
+    const double v = camera.fy * p.y() / p.z() + camera.cy;
+    left += u < -1.0;
+    right += u > camera.width;
+    top += v < -1.0;
+    bottom += v > camera.height;
+  }
+  return behind < 8 && left < 8 && right < 8 && top < 8 && bottom < 8;
+}
+
+}  // namespace
+
+Status AtlasBakeOptions::Validate() const {
+  if (!(depth_tolerance >= 0.0) || !std::isfinite(depth_tolerance)) {
+    return Error(ErrorCode::kInvalidArgument, "atlas: depth_tolerance = " + FormatShortest(depth_tolerance) +
+                                                  " must be finite and non-negative");
+  }
+  if (!(depth_tolerance_relative >= 0.0) || !std::isfinite(depth_tolerance_relative)) {
+    return Error(ErrorCode::kInvalidArgument, "atlas: depth_tolerance_relative = " +
+                                                  FormatShortest(depth_tolerance_relative) +
+                                                  " must be finite and non-negative");
+  }
+  if (!(min_cos_angle >= 0.0 && min_cos_angle <= 1.0)) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "atlas: min_cos_angle = " + FormatShortest(min_cos_angle) + " must be in [0, 1]");
+  }
+  if (occluder_margin < 0 || occluder_margin > 4) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "atlas: occluder_margin = " + std::to_string(occluder_margin) + " must be in 0..4");
+  }
+  if (!(older_weight > 0.0 && older_weight <= 1.0)) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "atlas: older_weight = " + FormatShortest(older_weight) + " must be in (0, 1]");
+  }
+  return OkStatus();
+}
+
+AtlasRenderer::~AtlasRenderer() {
+  const unsigned textures[] = {accumulation_,  display_, model_fill_, redirect_, source_texture_,
+                               visibility_texture_};
+  glDeleteTextures(static_cast<GLsizei>(std::size(textures)), textures);
+  const unsigned framebuffers[] = {accumulation_framebuffer_, display_framebuffer_, visibility_framebuffer_};
+  glDeleteFramebuffers(static_cast<GLsizei>(std::size(framebuffers)), framebuffers);
+  glDeleteRenderbuffers(1, &visibility_depth_);
+  glDeleteVertexArrays(1, &empty_vertex_array_);
+}
+
+Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::TextureAtlas atlas,
+                                                             const model::SceneSnapshot& reference,
+                                                             const DrawOptions& model_shading) {
+  if (atlas.width < 1 || atlas.height < 1 || atlas.parts.empty()) {
+    return Error(ErrorCode::kInvalidArgument, "atlas renderer: the atlas is empty");
+  }
+  GLint max_size = 0;
+  glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
+  if (atlas.width > max_size || atlas.height > max_size) {
+    return Error(ErrorCode::kInvalidArgument, "atlas renderer: the atlas " + SizeText(atlas.width, atlas.height) +
+                                                  " exceeds the driver's texture size " + std::to_string(max_size));
+  }
+  std::unique_ptr<AtlasRenderer> r(new AtlasRenderer());
+  r->atlas_ = std::move(atlas);
+  const std::string version = "#version 450 core\n";
+  PRESIGHT_ASSIGN_OR_RETURN(r->bake_program_,
+                            GlProgram::Build("atlas bake", version, kBakeVertexShader, kBakeFragmentShader));
+  PRESIGHT_ASSIGN_OR_RETURN(r->clear_program_,
+                            GlProgram::Build("atlas clear", version, kClearVertexShader, kClearFragmentShader));
+  PRESIGHT_ASSIGN_OR_RETURN(r->resolve_program_,
+                            GlProgram::Build("atlas resolve", version, kFullScreenVertexShader, kResolveFragmentShader));
+  PRESIGHT_ASSIGN_OR_RETURN(r->depth_program_,
+                            GlProgram::Build("atlas visibility", version, kDepthVertexShader, kDepthFragmentShader));
+  for (int fill = 0; fill < 2; ++fill) {
+    PRESIGHT_ASSIGN_OR_RETURN(
+        r->draw_programs_[fill],
+        GlProgram::Build(fill ? "atlas draw (model fill)" : "atlas draw", version + "#define FILL_WITH_MODEL " +
+                                                                             std::to_string(fill) + "\n",
+                         kDrawVertexShader, kDrawFragmentShader));
+    glProgramUniform1i(r->draw_programs_[fill].id(), r->draw_programs_[fill].Uniform("u_atlas"), 0);
+  }
+  PRESIGHT_ASSIGN_OR_RETURN(const GlProgram fill_program,
+                            GlProgram::Build("atlas model fill", version, kFillVertexShader, kFillFragmentShader));
+  const GlProgram& bake = r->bake_program_;
+  glProgramUniform1i(bake.id(), bake.Uniform("u_source_image"), 0);
+  glProgramUniform1i(bake.id(), bake.Uniform("u_visibility"), 1);
+  const GlProgram& resolve = r->resolve_program_;
+  glProgramUniform1i(resolve.id(), resolve.Uniform("u_accumulation"), 0);
+  glProgramUniform1i(resolve.id(), resolve.Uniform("u_model_fill"), 1);
+  glProgramUniform1i(resolve.id(), resolve.Uniform("u_redirect"), 2);
+  glCreateVertexArrays(1, &r->empty_vertex_array_);
+
+  const int width = r->atlas_.width;
+  const int height = r->atlas_.height;
+  r->accumulation_ = MakeTexture(GL_RGBA16F, width, height, GL_NEAREST);
+  r->display_ = MakeTexture(GL_RGBA8, width, height, GL_LINEAR);
+  r->model_fill_ = MakeTexture(GL_RGBA8, width, height, GL_NEAREST);
+  r->redirect_ = MakeTexture(GL_RG16UI, width, height, GL_NEAREST);
+  PRESIGHT_ASSIGN_OR_RETURN(r->accumulation_framebuffer_, MakeFramebuffer(r->accumulation_, "atlas accumulation"));
+  PRESIGHT_ASSIGN_OR_RETURN(r->display_framebuffer_, MakeFramebuffer(r->display_, "display atlas"));
+  PRESIGHT_ASSIGN_OR_RETURN(const unsigned fill_framebuffer, MakeFramebuffer(r->model_fill_, "atlas model fill"));
+  const GLfloat nothing[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  glClearNamedFramebufferfv(r->accumulation_framebuffer_, GL_COLOR, 0, nothing);
+
+  // The model view in texture space, with alpha 1 on every texel a chart covers.
+  {
+    BeginTextureSpace(fill_framebuffer, width, height);
+    const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    glClearNamedFramebufferfv(fill_framebuffer, GL_COLOR, 0, zero);
+    glUseProgram(fill_program.id());
+    const GLuint p = fill_program.id();
+    glUniform1i(fill_program.Uniform("u_albedo_texture"), 0);
+    glUniform1i(fill_program.Uniform("u_shading"), model_shading.shading == Shading::kHemisphere ? 1 : 0);
+    glUniform2f(fill_program.Uniform("u_light"), model_shading.ground, model_shading.sky);
+    GpuResourceCache fill_meshes;
+    const std::vector<model::Material>* materials = reference.materials.get();
+    const std::vector<model::Texture>* textures = reference.textures.get();
+    for (const model::PosedPart& part : reference.parts) {
+      const photometry::AtlasPartLayout* layout = r->atlas_.Find(part.part_id);
+      if (layout == nullptr || part.mesh == nullptr) continue;
+      r->source_mesh_of_part_[part.part_id] = part.mesh.get();
+      model::TriangleMesh mesh;
+      mesh.triangles = layout->mesh->triangles;
+      mesh.normals = layout->mesh->normals;
+      mesh.positions.reserve(layout->mesh->uvs.size());
+      for (const Eigen::Vector2f& uv : layout->mesh->uvs) mesh.positions.emplace_back(uv.x(), uv.y(), 0.0f);
+      mesh.uvs = layout->source_uvs.size() == layout->mesh->uvs.size()
+                     ? layout->source_uvs
+                     : std::vector<Eigen::Vector2f>(layout->mesh->uvs.size(), Eigen::Vector2f::Zero());
+      const auto shared = std::make_shared<const model::TriangleMesh>(std::move(mesh));
+      Eigen::Vector3f albedo = Eigen::Vector3f::Constant(0.5f);
+      float uv_scale = 1.0f;
+      unsigned texture = 0;
+      if (materials != nullptr && part.material >= 0 && part.material < static_cast<int>(materials->size())) {
+        const model::Material& material = (*materials)[part.material];
+        albedo = material.albedo;
+        uv_scale = material.uv_scale;
+        if (textures != nullptr && material.texture >= 0 && material.texture < static_cast<int>(textures->size())) {
+          texture = r->cache_.Texture((*textures)[material.texture]);
+        }
+      }
+      glProgramUniform3f(p, fill_program.Uniform("u_albedo"), albedo.x(), albedo.y(), albedo.z());
+      glProgramUniform1f(p, fill_program.Uniform("u_uv_scale"), uv_scale);
+      glProgramUniform1i(p, fill_program.Uniform("u_has_texture"), texture != 0 ? 1 : 0);
+      if (texture != 0) glBindTextureUnit(0, texture);
+      const Eigen::Vector3d up = part.world_from_part.rotation().conjugate() * model_shading.up_in_world;
+      glProgramUniform3f(p, fill_program.Uniform("u_up_in_part"), static_cast<float>(up.x()),
+                         static_cast<float>(up.y()), static_cast<float>(up.z()));
+      const MeshBuffers& buffers = fill_meshes.Mesh(shared);
+      glBindVertexArray(buffers.vertex_array);
+      glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
+    }
+    glBindVertexArray(0);
+    glDeleteFramebuffers(1, &fill_framebuffer);
+  }
+
+  // Gutter texels take the colour of the nearest chart texel within three texels.
+  {
+    cv::Mat rgba(height, width, CV_8UC4);
+    glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    glGetTextureImage(r->model_fill_, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(rgba.total() * 4),
+                      rgba.data);
+    cv::Mat alpha;
+    cv::extractChannel(rgba, alpha, 3);
+    const cv::Mat uncovered = alpha == 0;  // distanceTransform measures to the nearest zero: covered texels
+    cv::Mat distance, labels;
+    cv::distanceTransform(uncovered, distance, labels, cv::DIST_L2, 5, cv::DIST_LABEL_PIXEL);
+    std::vector<cv::Vec2w> position_of_label;
+    for (int y = 0; y < height; ++y) {
+      const uint8_t* a = alpha.ptr<uint8_t>(y);
+      const int* l = labels.ptr<int>(y);
+      for (int x = 0; x < width; ++x) {
+        if (a[x] == 0) continue;
+        if (l[x] >= static_cast<int>(position_of_label.size())) position_of_label.resize(l[x] + 1);
+        position_of_label[l[x]] = cv::Vec2w(static_cast<uint16_t>(x), static_cast<uint16_t>(y));
+      }
+    }
+    cv::Mat redirect(height, width, CV_16UC2);
+    for (int y = 0; y < height; ++y) {
+      const uint8_t* a = alpha.ptr<uint8_t>(y);
+      const int* l = labels.ptr<int>(y);
+      const float* d = distance.ptr<float>(y);
+      cv::Vec2w* out = redirect.ptr<cv::Vec2w>(y);
+      for (int x = 0; x < width; ++x) {
+        out[x] = cv::Vec2w(static_cast<uint16_t>(x), static_cast<uint16_t>(y));
+        if (a[x] == 0 && d[x] <= 3.0f && l[x] >= 0 && l[x] < static_cast<int>(position_of_label.size())) {
+          out[x] = position_of_label[l[x]];
+        }
+      }
+    }
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 2);
+    glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+    glTextureSubImage2D(r->redirect_, 0, 0, 0, width, height, GL_RG_INTEGER, GL_UNSIGNED_SHORT, redirect.data);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  }
+  PRESIGHT_TRY(r->Resolve());
+  return r;
+}
+
+void AtlasRenderer::ForgetAll() {
+  const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  glClearNamedFramebufferfv(accumulation_framebuffer_, GL_COLOR, 0, zero);
+  (void)Resolve();
+}
+
+void AtlasRenderer::Forget(const std::vector<int>& part_ids) {
+  BeginTextureSpace(accumulation_framebuffer_, atlas_.width, atlas_.height);
+  glUseProgram(clear_program_.id());
+  bool any = false;
+  for (int id : part_ids) {
+    const photometry::AtlasPartLayout* layout = atlas_.Find(id);
+    if (layout == nullptr) continue;
+    const MeshBuffers& buffers = cache_.Mesh(layout->mesh);
+    glBindVertexArray(buffers.vertex_array);
+    glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
+    any = true;
+  }
+  glBindVertexArray(0);
+  if (any) (void)Resolve();
+}
+
+Status AtlasRenderer::Resolve() {
+  BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
+  glUseProgram(resolve_program_.id());
+  glBindTextureUnit(0, accumulation_);
+  glBindTextureUnit(1, model_fill_);
+  glBindTextureUnit(2, redirect_);
+  glBindVertexArray(empty_vertex_array_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindVertexArray(0);
+  return OkStatus();
+}
+
+Status AtlasRenderer::DrawVisibility(const model::SceneSnapshot& snapshot, const RenderCamera& camera) {
+  const int vw = camera.model.width;
+  const int vh = camera.model.height;
+  if (visibility_framebuffer_ == 0 || visibility_width_ != vw || visibility_height_ != vh) {
+    glDeleteTextures(1, &visibility_texture_);
+    glDeleteRenderbuffers(1, &visibility_depth_);
+    glDeleteFramebuffers(1, &visibility_framebuffer_);
+    visibility_framebuffer_ = 0;
+    visibility_texture_ = MakeTexture(GL_R32F, vw, vh, GL_NEAREST);
+    glCreateRenderbuffers(1, &visibility_depth_);
+    glNamedRenderbufferStorage(visibility_depth_, GL_DEPTH_COMPONENT32F, vw, vh);
+    glCreateFramebuffers(1, &visibility_framebuffer_);
+    glNamedFramebufferTexture(visibility_framebuffer_, GL_COLOR_ATTACHMENT0, visibility_texture_, 0);
+    glNamedFramebufferRenderbuffer(visibility_framebuffer_, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, visibility_depth_);
+    if (glCheckNamedFramebufferStatus(visibility_framebuffer_, GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+      return Error(ErrorCode::kInternal, "the " + SizeText(vw, vh) + " atlas visibility framebuffer is incomplete");
+    }
+    visibility_width_ = vw;
+    visibility_height_ = vh;
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, visibility_framebuffer_);
+  glViewport(0, 0, vw, vh);
+  const GLfloat far[4] = {std::numeric_limits<float>::infinity(), 0.0f, 0.0f, 0.0f};
+  glClearNamedFramebufferfv(visibility_framebuffer_, GL_COLOR, 0, far);
+  const GLfloat depth = 0.0f;
+  glClearNamedFramebufferfv(visibility_framebuffer_, GL_DEPTH, 0, &depth);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_GREATER);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_BLEND);
+  glDisable(GL_CULL_FACE);
+  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+  glUseProgram(depth_program_.id());
+  const Eigen::Matrix4d clip_from_camera = ClipFromCamera(camera.model, camera.near_plane, camera.far_plane);
+  const Rigid3 camera_from_world = camera.world_from_camera.Inverse();
+  for (const model::PosedPart& part : snapshot.parts) {
+    if (part.mesh == nullptr || part.mesh->triangles.empty()) continue;
+    const Eigen::Matrix4d camera_from_part = (camera_from_world * part.world_from_part).ToMatrix();
+    SetMatrix(depth_program_, "u_clip_from_part", clip_from_camera * camera_from_part);
+    SetZRow(depth_program_, camera_from_part);
+    const MeshBuffers& buffers = cache_.Mesh(part.mesh);
+    glBindVertexArray(buffers.vertex_array);
+    glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
+  }
+  glBindVertexArray(0);
+  return OkStatus();
+}
+
+Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot& snapshot_at_capture,
+                           const AtlasBakeOptions& options) {
+  PRESIGHT_TRY(options.Validate());
+  if (source.image.format() != PixelFormat::kRgb8) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "atlas: a source image must be rgb8, not " + std::string(PixelFormatName(source.image.format())));
+  }
+  PRESIGHT_TRY(source.camera.Validate());
+  if (source.image.width() != source.camera.width || source.image.height() != source.camera.height) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "atlas: source image size " + SizeText(source.image.width(), source.image.height()) +
+                     " differs from its camera's " + SizeText(source.camera.width, source.camera.height));
+  }
+  if (!source.valid.empty() &&
+      (source.valid.width() != source.image.width() || source.valid.height() != source.image.height())) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "atlas: source mask size " + SizeText(source.valid.width(), source.valid.height()) +
+                     " differs from the image size " + SizeText(source.image.width(), source.image.height()));
+  }
+  RenderCamera visibility_camera;
+  visibility_camera.model = CoveringPinholeCamera(source.camera);
+  visibility_camera.world_from_camera = source.world_from_camera;
+  visibility_camera.near_plane = source.near_plane;
+  visibility_camera.far_plane = source.far_plane;
+  PRESIGHT_TRY(visibility_camera.Validate());
+
+  // The image, with the mask in alpha.
+  const int width = source.image.width();
+  const int height = source.image.height();
+  if (source_texture_ == 0 || source_width_ != width || source_height_ != height) {
+    glDeleteTextures(1, &source_texture_);
+    source_texture_ = MakeTexture(GL_RGBA8, width, height, GL_LINEAR);
+    source_width_ = width;
+    source_height_ = height;
+  }
+  scratch_rgba_.create(height, width, CV_8UC4);
+  if (source.valid.empty()) {
+    scratch_rgba_.setTo(cv::Scalar::all(255));
+    const cv::Mat rgb = source.image.mat();
+    const int from_to[6] = {0, 0, 1, 1, 2, 2};
+    cv::mixChannels(&rgb, 1, &scratch_rgba_, 1, from_to, 3);
+  } else {
+    const cv::Mat valid = source.valid.mat() != 0;
+    const cv::Mat parts[2] = {source.image.mat(), valid};
+    const int from_to[8] = {0, 0, 1, 1, 2, 2, 3, 3};
+    cv::mixChannels(parts, 2, &scratch_rgba_, 1, from_to, 4);
+  }
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
+  glTextureSubImage2D(source_texture_, 0, 0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, scratch_rgba_.data);
+  PRESIGHT_TRY(DrawVisibility(snapshot_at_capture, visibility_camera));
+
+  // Every chart of every part in view, blended into the accumulation: new = (w c, w) + older_weight old.
+  BeginTextureSpace(accumulation_framebuffer_, atlas_.width, atlas_.height);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_FUNC_ADD);
+  glBlendColor(0.0f, 0.0f, 0.0f, static_cast<float>(options.older_weight));
+  glBlendFunc(GL_ONE, GL_CONSTANT_ALPHA);
+  const GlProgram& bake = bake_program_;
+  glUseProgram(bake.id());
+  const CameraModel& c = source.camera;
+  const CameraModel& v = visibility_camera.model;
+  const Distortion& d = c.distortion;
+  glUniform4f(bake.Uniform("u_intrinsics"), static_cast<float>(c.fx), static_cast<float>(c.fy),
+              static_cast<float>(c.cx), static_cast<float>(c.cy));
+  glUniform4f(bake.Uniform("u_size"), static_cast<float>(c.width), static_cast<float>(c.height), 1.0f / c.width,
+              1.0f / c.height);
+  glUniform4f(bake.Uniform("u_radial"), static_cast<float>(d.k1), static_cast<float>(d.k2), static_cast<float>(d.k3),
+              0.0f);
+  glUniform4f(bake.Uniform("u_rational"), static_cast<float>(d.k4), static_cast<float>(d.k5), static_cast<float>(d.k6),
+              0.0f);
+  glUniform2f(bake.Uniform("u_tangential"), static_cast<float>(d.p1), static_cast<float>(d.p2));
+  glUniform4f(bake.Uniform("u_visibility_intrinsics"), static_cast<float>(v.fx), static_cast<float>(v.fy),
+              static_cast<float>(v.cx), static_cast<float>(v.cy));
+  glUniform2f(bake.Uniform("u_visibility_size"), static_cast<float>(v.width), static_cast<float>(v.height));
+  glUniform4f(bake.Uniform("u_depth_test"), static_cast<float>(options.depth_tolerance),
+              static_cast<float>(options.depth_tolerance_relative), static_cast<float>(source.near_plane),
+              static_cast<float>(options.min_cos_angle));
+  glUniform1i(bake.Uniform("u_margin"), options.occluder_margin);
+  glBindTextureUnit(0, source_texture_);
+  glBindTextureUnit(1, visibility_texture_);
+  const Rigid3 camera_from_world = source.world_from_camera.Inverse();
+  parts_baked_ = 0;
+  for (const model::PosedPart& part : snapshot_at_capture.parts) {
+    if (std::find(options.untextured_part_ids.begin(), options.untextured_part_ids.end(), part.part_id) !=
+        options.untextured_part_ids.end()) {
+      continue;
+    }
+    const photometry::AtlasPartLayout* layout = atlas_.Find(part.part_id);
+    const auto source_mesh = source_mesh_of_part_.find(part.part_id);
+    if (layout == nullptr || source_mesh == source_mesh_of_part_.end() || source_mesh->second != part.mesh.get()) {
+      continue;
+    }
+    const Rigid3 camera_from_part = camera_from_world * part.world_from_part;
+    if (!MayBeInView(part.mesh->Bounds(), camera_from_part, v, source.near_plane)) continue;
+    SetMatrix(bake, "u_source_from_part", camera_from_part.ToMatrix());
+    const MeshBuffers& buffers = cache_.Mesh(layout->mesh);
+    glBindVertexArray(buffers.vertex_array);
+    glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
+    ++parts_baked_;
+  }
+  glBindVertexArray(0);
+  glDisable(GL_BLEND);
+  PRESIGHT_TRY(Resolve());
+  ++bakes_;
+  return OkStatus();
+}
+
+Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const RenderCamera& camera,
+                           const DrawOptions& draw, bool fill_untextured_with_model, RenderTarget& target) {
+  PRESIGHT_TRY(camera.Validate());
+  if (camera.model.width != target.width() || camera.model.height != target.height()) {
+    return Error(ErrorCode::kInvalidArgument, "camera image size " + SizeText(camera.model.width, camera.model.height) +
+                                                  " differs from the render target size " +
+                                                  SizeText(target.width(), target.height()));
+  }
+  if (draw.write_ids) {
+    for (const model::PosedPart& part : snapshot_now.parts) {
+      if (part.mesh == nullptr) continue;
+      const photometry::AtlasPartLayout* layout = atlas_.Find(part.part_id);
+      const int triangles = layout != nullptr ? layout->mesh->triangle_count() : part.mesh->triangle_count();
+      if (part.part_id > kMaxFacePartId || triangles > kMaxFaceTriangles) {
+        return Error(ErrorCode::kInvalidArgument,
+                     StringPrintf("face ids cannot represent part %d with %d triangles (at most part %d and %d "
+                                  "triangles)",
+                                  part.part_id, triangles, kMaxFacePartId, kMaxFaceTriangles));
+      }
+    }
+  }
+  target.BindAndClear(draw.clear_srgb, draw.write_depth, draw.write_ids);
+  const GlProgram& program = draw_programs_[fill_untextured_with_model ? 1 : 0];
+  glUseProgram(program.id());
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_GREATER);
+  glDepthMask(GL_TRUE);
+  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+  glDisable(GL_BLEND);
+  glFrontFace(GL_CW);
+  if (draw.cull_back_faces) {
+    glEnable(GL_CULL_FACE);
+    glCullFace(GL_BACK);
+  } else {
+    glDisable(GL_CULL_FACE);
+  }
+  glUniform3f(program.Uniform("u_clear"), draw.clear_srgb.x(), draw.clear_srgb.y(), draw.clear_srgb.z());
+  glBindTextureUnit(0, display_);
+  const int clip_location = program.Uniform("u_clip_from_part");
+  const int z_location = program.Uniform("u_camera_z_from_part");
+  const int part_location = program.Uniform("u_part_id");
+  const int face_location = program.Uniform("u_face_base");
+  const int constant_location = program.Uniform("u_constant");
+
+  const Eigen::Matrix4d clip_from_camera = ClipFromCamera(camera.model, camera.near_plane, camera.far_plane);
+  const Rigid3 camera_from_world = camera.world_from_camera.Inverse();
+  draw_order_.clear();
+  for (int i = 0; i < static_cast<int>(snapshot_now.parts.size()); ++i) {
+    const model::PosedPart& part = snapshot_now.parts[i];
+    if (part.mesh == nullptr || part.mesh->triangles.empty()) continue;
+    const Eigen::Vector3d centre = camera_from_world * part.world_from_part.translation();
+    draw_order_.emplace_back(static_cast<float>(centre.squaredNorm()), i);
+  }
+  std::sort(draw_order_.begin(), draw_order_.end());
+  const std::vector<model::Material>* materials = snapshot_now.materials.get();
+  float matrix[16];
+  for (const auto& [distance, index] : draw_order_) {
+    const model::PosedPart& part = snapshot_now.parts[index];
+    const photometry::AtlasPartLayout* layout = atlas_.Find(part.part_id);
+    const auto source_mesh = source_mesh_of_part_.find(part.part_id);
+    const bool in_atlas =
+        layout != nullptr && source_mesh != source_mesh_of_part_.end() && source_mesh->second == part.mesh.get();
+    const Rigid3 camera_from_part = camera_from_world * part.world_from_part;
+    const Eigen::Matrix4d m = camera_from_part.ToMatrix();
+    StoreMatrix(clip_from_camera * m, matrix);
+    glUniformMatrix4fv(clip_location, 1, GL_FALSE, matrix);
+    glUniform4f(z_location, static_cast<float>(m(2, 0)), static_cast<float>(m(2, 1)), static_cast<float>(m(2, 2)),
+                static_cast<float>(m(2, 3)));
+    glUniform1i(part_location, part.part_id);
+    glUniform1i(face_location, draw.write_ids && part.part_id >= 1 ? (part.part_id << kFaceTriangleBits) : 0);
+    if (in_atlas) {
+      glUniform4f(constant_location, 0.0f, 0.0f, 0.0f, 0.0f);
+    } else {
+      Eigen::Vector3f albedo = Eigen::Vector3f::Constant(0.5f);
+      if (materials != nullptr && part.material >= 0 && part.material < static_cast<int>(materials->size())) {
+        albedo = (*materials)[part.material].albedo;
+      }
+      glUniform4f(constant_location, LinearToSrgb(albedo.x()), LinearToSrgb(albedo.y()), LinearToSrgb(albedo.z()),
+                  1.0f);
+    }
+    const MeshBuffers& buffers = cache_.Mesh(in_atlas ? layout->mesh : part.mesh);
+    glBindVertexArray(buffers.vertex_array);
+    glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
+  }
+  glBindVertexArray(0);
+  ++frames_;
+  return OkStatus();
+}
+
+Result<std::pair<Image, Mask>> AtlasRenderer::ReadAtlas() const {
+  cv::Mat rgba(atlas_.height, atlas_.width, CV_8UC4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glGetTextureImage(display_, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(rgba.total() * 4), rgba.data);
+  Image colour(atlas_.width, atlas_.height, PixelFormat::kRgb8);
+  cv::Mat rgb = colour.mat();
+  const int from_to[6] = {0, 0, 1, 1, 2, 2};
+  cv::mixChannels(&rgba, 1, &rgb, 1, from_to, 3);
+  cv::Mat alpha;
+  cv::extractChannel(rgba, alpha, 3);
+  Mask textured(cv::Mat(alpha > 127));
+  return std::make_pair(std::move(colour), std::move(textured));
+}
+
+AtlasStats AtlasRenderer::stats() const {
+  AtlasStats s;
+  s.width = atlas_.width;
+  s.height = atlas_.height;
+  s.bakes = bakes_;
+  s.frames = frames_;
+  s.parts_baked = parts_baked_;
+  s.occupancy = atlas_.occupancy;
+  return s;
+}
+
+}  // namespace presight::render

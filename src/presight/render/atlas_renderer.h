@@ -1,0 +1,151 @@
+// AtlasRenderer: a texture-space memory of what the cameras saw, and the display drawn from it with one
+// texture lookup per pixel.
+//
+// The memory is a texture atlas (photometry/texture_atlas.h: a chart per triangle in the part frame, so
+// a texel belongs to one surface point of one part and moves with the part). On the GPU it holds
+//   - an accumulation texture (RGBA16F): sum_i w_i c_i and sum_i w_i over the images i that saw the
+//     texel, each older term multiplied by `older_weight` whenever a newer image sees the texel;
+//   - the display atlas (RGBA8): the normalised colour sum(w c) / sum(w) (sRGB-encoded values, blended
+//     as stored, like the projective path of scene_renderer.h) with alpha 1 where an image textured the
+//     texel, and the model's own colour (the model view of the reference snapshot given to Create) with
+//     alpha 0 where none did.
+// Gutter texels (outside every chart) are filled from the nearest chart texel within three texels, so
+// bilinear lookups at chart edges do not bleed in black.
+//
+// Bake (once per received image, when it arrives): every atlas texel of every part in view is carried
+// to its surface point at t_r (the part's pose in the snapshot at t_r), projected into the source
+// camera with its full lens model, and coloured by a bilinear lookup in the image where
+//   - the surface point was visible at t_r: over the visibility-map pixels within `occluder_margin` of
+//     its projection (a map of the snapshot at t_r drawn from CoveringPinholeCamera), no surface lies in
+//     front of the texel's tangent plane by more than depth_tolerance + depth_tolerance_relative z; and
+//     over the 2x2 pixels the lookup uses, the surface does not end either (no silhouette bleed in either
+//     direction);
+//   - the point is inside the image, on valid pixels of its mask, faces the camera with cos(angle) >=
+//     min_cos_angle, and its part is not in `untextured_part_ids`.
+// Its weight is w = cos(angle) / z (resolution and viewing angle, as the projective path's fx cos / z
+// up to the constant fx), so the newest image dominates (older terms scaled by older_weight) and among
+// the terms it prefers close, head-on views; texels an image does not see keep what they had.
+//
+// Draw: the model at t_p, every part with its atlas mesh and one bilinear lookup in the display atlas.
+// The target's weight channel holds the lookup's alpha (> 0: textured from an image, 0: never seen);
+// untextured pixels show the model's colour (fill_untextured_with_model) or the clear colour. Parts the
+// atlas does not hold (or whose mesh differs from the one it was built from) are drawn in their
+// material's constant colour, untextured.
+//
+// A context must be current on the calling thread for every call, including the destructor. The draws
+// leave the context as SceneRenderer's do.
+#pragma once
+
+#include <array>
+#include <map>
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "presight/image/image.h"
+#include "presight/model/scene.h"
+#include "presight/photometry/texture_atlas.h"
+#include "presight/render/gl_program.h"
+#include "presight/render/gpu_resource_cache.h"
+#include "presight/render/render_camera.h"
+#include "presight/render/render_target.h"
+#include "presight/render/scene_renderer.h"
+#include "presight/util/status.h"
+
+namespace presight::render {
+
+struct AtlasBakeOptions {
+  double depth_tolerance = 0.005;          // [m], visibility test
+  double depth_tolerance_relative = 0.01;  // times the source-frame z
+  double min_cos_angle = 0.05;             // grazing limit of the source's view of the surface
+  int occluder_margin = 1;                 // [visibility-map pixels] around the projection checked for occluders
+  double older_weight = 0.05;              // factor on what a texel held when a newer image sees it, (0, 1]
+  std::vector<int> untextured_part_ids;    // parts that receive no texture
+
+  // kInvalidArgument naming the field: negative or non-finite tolerances, min_cos_angle outside [0, 1],
+  // occluder_margin outside 0..4, older_weight outside (0, 1].
+  Status Validate() const;
+};
+
+struct AtlasStats {
+  int width = 0;
+  int height = 0;
+  int64_t bakes = 0;       // images baked
+  int64_t frames = 0;      // Draw calls that drew
+  int parts_baked = 0;     // parts in view in the last bake
+  double occupancy = 0.0;  // of the layout
+};
+
+class AtlasRenderer {
+ public:
+  // Uploads `atlas` (its meshes must be the layouts of the parts of `reference`, matched by part id),
+  // fills the display atlas with the model view of `reference` (its materials and textures; parts at
+  // their poses there for the hemisphere term, see scene_renderer.h) and computes the gutter fill.
+  // Errors: kInvalidArgument for an empty atlas, kInternal from the driver (shaders, framebuffers).
+  static Result<std::unique_ptr<AtlasRenderer>> Create(photometry::TextureAtlas atlas,
+                                                       const model::SceneSnapshot& reference,
+                                                       const DrawOptions& model_shading = {});
+  ~AtlasRenderer();
+  AtlasRenderer(const AtlasRenderer&) = delete;
+  AtlasRenderer& operator=(const AtlasRenderer&) = delete;
+
+  // Bakes one received image into the memory (see the top of the file). `snapshot_at_capture` is the
+  // scene at t_r. Errors (kInvalidArgument): an image that is not kRgb8 or not its camera's size, a mask
+  // of another size, an invalid camera or planes, invalid options.
+  Status Bake(const SourceImage& source, const model::SceneSnapshot& snapshot_at_capture,
+              const AtlasBakeOptions& options);
+  // Forgets what the images showed of these parts (their texels go back to the model's colour).
+  void Forget(const std::vector<int>& part_ids);
+  // Forgets everything the images showed.
+  void ForgetAll();
+
+  // Draws `snapshot_now` from `camera` into `target` (cleared first) with the atlas. Errors
+  // (kInvalidArgument): an invalid camera, a camera size other than the target's, face ids requested
+  // for a part that cannot have them.
+  Status Draw(const model::SceneSnapshot& snapshot_now, const RenderCamera& camera, const DrawOptions& draw,
+              bool fill_untextured_with_model, RenderTarget& target);
+
+  // The display atlas as kRgb8 (rows = atlas rows, v down) and the mask of texels an image textured;
+  // for tests and inspection.
+  Result<std::pair<Image, Mask>> ReadAtlas() const;
+
+  const photometry::TextureAtlas& atlas() const { return atlas_; }
+  AtlasStats stats() const;
+
+ private:
+  AtlasRenderer() = default;
+  Status Resolve();
+  Status DrawVisibility(const model::SceneSnapshot& snapshot, const RenderCamera& camera);
+
+  photometry::TextureAtlas atlas_;
+  std::map<int, const model::TriangleMesh*> source_mesh_of_part_;  // the mesh each layout was built from
+  GpuResourceCache cache_;
+  GlProgram bake_program_;
+  GlProgram clear_program_;
+  GlProgram resolve_program_;
+  GlProgram depth_program_;
+  std::array<GlProgram, 2> draw_programs_;  // [fill with model]
+  unsigned accumulation_ = 0;               // RGBA16F
+  unsigned display_ = 0;                    // RGBA8
+  unsigned model_fill_ = 0;                 // RGBA8, alpha = chart coverage
+  unsigned redirect_ = 0;                   // RG16UI, the texel each texel takes its colour from
+  unsigned accumulation_framebuffer_ = 0;
+  unsigned display_framebuffer_ = 0;
+  unsigned empty_vertex_array_ = 0;
+  // The visibility map of the last bake.
+  unsigned source_texture_ = 0;
+  int source_width_ = 0;
+  int source_height_ = 0;
+  unsigned visibility_texture_ = 0;
+  unsigned visibility_depth_ = 0;
+  unsigned visibility_framebuffer_ = 0;
+  int visibility_width_ = 0;
+  int visibility_height_ = 0;
+  cv::Mat scratch_rgba_;
+  std::vector<std::pair<float, int>> draw_order_;
+  int64_t bakes_ = 0;
+  int64_t frames_ = 0;
+  int parts_baked_ = 0;
+};
+
+}  // namespace presight::render

@@ -1,0 +1,295 @@
+// The texture-space memory (AtlasRenderer), headless: baking a source image into the atlas, drawing the
+// model with it, visibility at t_r and memory of texels no longer in view.
+#include "presight/render/atlas_renderer.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <memory>
+#include <numbers>
+#include <random>
+
+#include "presight/image/quality.h"
+#include "presight/model/mesh.h"
+#include "presight/render/egl_context.h"
+#include "presight/testing/testing.h"
+
+namespace presight::render {
+namespace {
+
+constexpr int kWidth = 160;
+constexpr int kHeight = 120;
+constexpr int kWallId = 1;
+constexpr int kBoxId = 2;
+
+CameraModel SmallCamera() {
+  CameraModel model;
+  model.width = kWidth;
+  model.height = kHeight;
+  model.fx = 150.0;
+  model.fy = 150.0;
+  model.cx = 79.5;
+  model.cy = 59.5;
+  return model;
+}
+
+// The camera looks along world +x; image right = world -y, image down = world -z.
+RenderCamera CameraAt(const Eigen::Vector3d& position) {
+  RenderCamera camera;
+  camera.model = SmallCamera();
+  Eigen::Matrix3d r;
+  r.col(0) = -Eigen::Vector3d::UnitY();
+  r.col(1) = -Eigen::Vector3d::UnitZ();
+  r.col(2) = Eigen::Vector3d::UnitX();
+  camera.world_from_camera = Rigid3(r, position);
+  return camera;
+}
+
+// A smooth random texture (blurred noise at a few scales), so that resampling it is well posed.
+model::Texture Smooth(int size, int seed) {
+  model::Texture texture;
+  texture.name = "smooth";
+  texture.image = Image(size, size, PixelFormat::kRgb8);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> phase(0.0, 2.0 * std::numbers::pi);
+  double p[3][4];
+  for (auto& c : p)
+    for (double& v : c) v = phase(rng);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      cv::Vec3b& out = texture.image.mat().at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c) {
+        const double u = 2.0 * std::numbers::pi * x / size, v = 2.0 * std::numbers::pi * y / size;
+        const double value = 128.0 + 60.0 * std::sin(2.0 * u + p[c][0]) * std::cos(3.0 * v + p[c][1]) +
+                             40.0 * std::sin(5.0 * u + 4.0 * v + p[c][2]) + 20.0 * std::cos(7.0 * v - 3.0 * u + p[c][3]);
+        out[c] = cv::saturate_cast<uint8_t>(value);
+      }
+    }
+  return texture;
+}
+
+// A 2 m x 1.5 m wall at x = 2 facing -x (towards the cameras), textured, and optionally a red box
+// in front of it.
+model::SceneSnapshot Scene(bool with_box, const Rigid3& world_from_wall = Rigid3(
+                                              Eigen::Quaterniond(Eigen::AngleAxisd(-std::numbers::pi / 2,
+                                                                                   Eigen::Vector3d::UnitY())),
+                                              Eigen::Vector3d(2.0, 0.0, 0.0))) {
+  static const auto wall = std::make_shared<const model::TriangleMesh>(model::MakePlane(2.0, 1.5, 4, 3));
+  static const auto box = std::make_shared<const model::TriangleMesh>(model::MakeBox({0.3, 0.3, 0.3}));
+  model::SceneSnapshot snapshot;
+  model::PosedPart w;
+  w.part_id = kWallId;
+  w.mesh = wall;
+  w.material = 0;
+  w.world_from_part = world_from_wall;
+  snapshot.parts.push_back(w);
+  if (with_box) {
+    model::PosedPart b;
+    b.part_id = kBoxId;
+    b.mesh = box;
+    b.material = 1;
+    b.world_from_part = Rigid3::Translation(Eigen::Vector3d(1.0, 0.0, 0.0));
+    snapshot.parts.push_back(b);
+  }
+  model::Material textured;
+  textured.albedo = Eigen::Vector3f::Ones();
+  textured.texture = 0;
+  textured.uv_scale = 0.5f;  // the texture spans 2 m
+  model::Material red;
+  red.albedo = Eigen::Vector3f(0.8f, 0.02f, 0.02f);
+  snapshot.materials = std::make_shared<const std::vector<model::Material>>(std::vector<model::Material>{textured, red});
+  snapshot.textures = std::make_shared<const std::vector<model::Texture>>(std::vector<model::Texture>{Smooth(256, 3)});
+  return snapshot;
+}
+
+photometry::TextureAtlas Layout(const model::SceneSnapshot& snapshot, double texel_size) {
+  std::vector<photometry::AtlasPart> parts;
+  for (const model::PosedPart& part : snapshot.parts) parts.push_back({part.part_id, part.mesh, texel_size});
+  auto atlas = photometry::BuildTextureAtlas(parts);
+  EXPECT_TRUE(atlas.ok()) << atlas.error().message();
+  return *atlas;
+}
+
+class AtlasRendererTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto context = EglContext::CreateHeadless();
+    ASSERT_TRUE(context.ok()) << context.error().message();
+    context_ = std::move(*context);
+    ASSERT_TRUE(context_->MakeCurrent().ok());
+    auto renderer = SceneRenderer::Create();
+    ASSERT_TRUE(renderer.ok());
+    photographer_ = std::move(*renderer);
+    auto target = RenderTarget::Create(kWidth, kHeight);
+    ASSERT_TRUE(target.ok());
+    target_ = std::move(*target);
+  }
+
+  // The "real" image: the model's exact unlit view from `camera`, and its part ids.
+  std::pair<Image, Image> Photograph(const model::SceneSnapshot& snapshot, const RenderCamera& camera) {
+    DrawOptions unlit;
+    unlit.shading = Shading::kUnlit;
+    EXPECT_TRUE(photographer_->DrawModel(snapshot, camera, unlit, *target_).ok());
+    return {*target_->ReadColour(), *target_->ReadPartIds()};
+  }
+
+  SourceImage Source(const Image& image, const RenderCamera& camera) {
+    SourceImage source;
+    source.image = image;
+    source.camera = camera.model;
+    source.world_from_camera = camera.world_from_camera;
+    return source;
+  }
+
+  // Draws with the atlas (untextured pixels cleared to black) and returns colour, textured mask, ids.
+  struct Drawn {
+    Image colour;
+    Mask textured;
+    Image ids;
+  };
+  Drawn Draw(AtlasRenderer& atlas, const model::SceneSnapshot& snapshot, const RenderCamera& camera) {
+    DrawOptions draw;
+    draw.shading = Shading::kUnlit;
+    EXPECT_TRUE(atlas.Draw(snapshot, camera, draw, /*fill_untextured_with_model=*/false, *target_).ok());
+    return {*target_->ReadColour(), *target_->ReadTexturedMask(), *target_->ReadPartIds()};
+  }
+
+  std::unique_ptr<EglContext> context_;
+  std::unique_ptr<SceneRenderer> photographer_;
+  std::unique_ptr<RenderTarget> target_;
+};
+
+TEST_F(AtlasRendererTest, ReproducesThePlaneSeenFromTheSourceCamera) {
+  const model::SceneSnapshot scene = Scene(false);
+  const RenderCamera camera = CameraAt({0.0, 0.1, 0.05});
+  // Half a source pixel per texel at the wall (2 m / 150 px = 13 mm per pixel).
+  auto atlas = AtlasRenderer::Create(Layout(scene, 0.0066), scene);
+  ASSERT_TRUE(atlas.ok()) << atlas.error().message();
+  const auto [photo, ids] = Photograph(scene, camera);
+  ASSERT_TRUE((*atlas)->Bake(Source(photo, camera), scene, {}).ok());
+  EXPECT_EQ((*atlas)->stats().bakes, 1);
+  const Drawn drawn = Draw(**atlas, scene, camera);
+  // Every wall pixel is textured, and the image comes back through the atlas.
+  int wall = 0, textured = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      if (ids.mat().at<int32_t>(y, x) != kWallId) continue;
+      ++wall;
+      textured += drawn.textured.IsValid(x, y);
+    }
+  ASSERT_GT(wall, kWidth * kHeight / 2);
+  // All but the ring of texels whose lookup would reach past the wall's edge in the source.
+  EXPECT_GE(textured, wall - wall / 50);
+  auto psnr = Psnr(drawn.colour, photo, &drawn.textured);
+  ASSERT_TRUE(psnr.ok());
+  EXPECT_GT(*psnr, 38.0);
+  RecordProperty("psnr_db", std::to_string(*psnr));
+
+  // The part carries its texels: the wall moved and the camera with it show the same image.
+  const Rigid3 moved = Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ())),
+                              Eigen::Vector3d(0.3, -0.4, 0.1));
+  const model::SceneSnapshot later = Scene(false, moved * scene.parts[0].world_from_part);
+  RenderCamera follower = camera;
+  follower.world_from_camera = moved * camera.world_from_camera;
+  const Drawn again = Draw(**atlas, later, follower);
+  auto same = Psnr(again.colour, drawn.colour);
+  ASSERT_TRUE(same.ok());
+  EXPECT_GT(*same, 40.0);
+}
+
+TEST_F(AtlasRendererTest, ASurfaceHiddenAtCaptureReceivesNothingFromItsOccluder) {
+  const model::SceneSnapshot with_box = Scene(true);
+  const model::SceneSnapshot without_box = Scene(false);
+  const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+  auto atlas = AtlasRenderer::Create(Layout(with_box, 0.01), with_box);
+  ASSERT_TRUE(atlas.ok()) << atlas.error().message();
+  const auto [photo, ids_then] = Photograph(with_box, camera);
+  ASSERT_TRUE((*atlas)->Bake(Source(photo, camera), with_box, {}).ok());
+  // By t_p the box is gone: the wall behind it was never seen.
+  const Drawn drawn = Draw(**atlas, without_box, camera);
+  int hidden = 0, hidden_textured = 0, red = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      const cv::Vec3b c = drawn.colour.mat().at<cv::Vec3b>(y, x);
+      if (drawn.textured.IsValid(x, y)) red += c[0] > 150 && c[1] < 60 && c[2] < 60;
+      if (ids_then.mat().at<int32_t>(y, x) != kBoxId) continue;
+      ++hidden;
+      hidden_textured += drawn.textured.IsValid(x, y);
+    }
+  ASSERT_GT(hidden, 300);
+  EXPECT_EQ(red, 0);  // not even at the box's silhouette
+  // Only the wall texels within the lookup's reach of the silhouette border may be textured.
+  EXPECT_LT(hidden_textured, hidden / 10);
+  auto [atlas_image, atlas_textured] = *(*atlas)->ReadAtlas();
+  EXPECT_GT(atlas_textured.CountValid(), 0);
+}
+
+TEST_F(AtlasRendererTest, TexelsSeenEarlierKeepTheirColourOutOfView) {
+  const model::SceneSnapshot scene = Scene(false);
+  const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+  auto atlas = AtlasRenderer::Create(Layout(scene, 0.01), scene);
+  ASSERT_TRUE(atlas.ok()) << atlas.error().message();
+  const auto [photo, ids] = Photograph(scene, camera);
+  ASSERT_TRUE((*atlas)->Bake(Source(photo, camera), scene, {}).ok());
+  const Drawn first = Draw(**atlas, scene, camera);
+  // The next images look away (the wall leaves the view) and then see it darker (a changed light):
+  // texels out of view keep the first image's colour; the newest image wins where it sees the wall.
+  RenderCamera away = camera;
+  away.world_from_camera =
+      camera.world_from_camera * Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(2.5, Eigen::Vector3d::UnitY())),
+                                        Eigen::Vector3d::Zero());
+  const auto [away_photo, away_ids] = Photograph(scene, away);
+  ASSERT_TRUE((*atlas)->Bake(Source(away_photo, away), scene, {}).ok());
+  EXPECT_EQ((*atlas)->stats().parts_baked, 0);
+  const Drawn kept = Draw(**atlas, scene, camera);
+  auto psnr = Psnr(kept.colour, first.colour);
+  ASSERT_TRUE(psnr.ok());
+  EXPECT_GT(*psnr, 50.0);
+  EXPECT_EQ(kept.textured.CountValid(), first.textured.CountValid());
+
+  // A darker image of the right half of the wall only.
+  RenderCamera right = CameraAt({0.0, -0.8, 0.0});
+  Image dark = Photograph(scene, right).first;
+  cv::Mat dark_pixels = dark.mat();
+  dark_pixels *= 0.5;
+  ASSERT_TRUE((*atlas)->Bake(Source(dark, right), scene, {}).ok());
+  const Drawn mixed = Draw(**atlas, scene, camera);
+  const Drawn from_right = Draw(**atlas, scene, right);
+  auto dark_psnr = Psnr(from_right.colour, dark, &from_right.textured);
+  ASSERT_TRUE(dark_psnr.ok());
+  EXPECT_GT(*dark_psnr, 30.0);  // the newest image dominates (older terms weigh 0.05)
+  // The left part of the wall, which the dark image did not see, is as the first image showed it.
+  Mask left_part(kWidth, kHeight, false);
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth / 4; ++x) left_part.mat().at<uint8_t>(y, x) = first.textured.IsValid(x, y) ? 255 : 0;
+  ASSERT_GT(left_part.CountValid(), 1000);
+  auto left_psnr = Psnr(mixed.colour, first.colour, &left_part);
+  ASSERT_TRUE(left_psnr.ok());
+  EXPECT_GT(*left_psnr, 45.0);
+
+  // Forgetting the wall takes it back to untextured.
+  (*atlas)->Forget({kWallId});
+  EXPECT_EQ(Draw(**atlas, scene, camera).textured.CountValid(), 0);
+}
+
+TEST_F(AtlasRendererTest, BadInputIsRefused) {
+  const model::SceneSnapshot scene = Scene(false);
+  auto atlas = AtlasRenderer::Create(Layout(scene, 0.02), scene);
+  ASSERT_TRUE(atlas.ok());
+  const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+  SourceImage source = Source(Image(10, 10, PixelFormat::kRgb8), camera);
+  auto bad_size = (*atlas)->Bake(source, scene, {});
+  ASSERT_FALSE(bad_size.ok());
+  EXPECT_NE(bad_size.error().message().find("160x120"), std::string::npos) << bad_size.error().message();
+  source.image = Photograph(scene, camera).first;
+  AtlasBakeOptions options;
+  options.older_weight = 0.0;
+  auto bad_weight = (*atlas)->Bake(source, scene, options);
+  ASSERT_FALSE(bad_weight.ok());
+  EXPECT_NE(bad_weight.error().message().find("older_weight"), std::string::npos);
+  EXPECT_FALSE(AtlasRenderer::Create(photometry::TextureAtlas{}, scene).ok());
+}
+
+}  // namespace
+}  // namespace presight::render
