@@ -41,7 +41,32 @@ Status LinkConfig::Validate() const {
                                 FormatShortest(o.start).c_str(), FormatShortest(o.end).c_str()));
     }
   }
+  for (std::size_t i = 0; i < bandwidth_changes.size(); ++i) {
+    const BandwidthChange& c = bandwidth_changes[i];
+    if (!std::isfinite(c.time) || !std::isfinite(c.bandwidth_bps) || c.bandwidth_bps < 0.0) {
+      return Error(ErrorCode::kInvalidArgument,
+                   StringPrintf("link: bandwidth change %zu must have a finite time and a finite bandwidth >= 0, got "
+                                "%s bit/s at %s s",
+                                i, FormatShortest(c.bandwidth_bps).c_str(), FormatShortest(c.time).c_str()));
+    }
+    if (i > 0 && c.time < bandwidth_changes[i - 1].time) {
+      return Error(
+          ErrorCode::kInvalidArgument,
+          StringPrintf("link: bandwidth changes must be sorted by time; change %zu at %s s comes after one "
+                       "at %s s",
+                       i, FormatShortest(c.time).c_str(), FormatShortest(bandwidth_changes[i - 1].time).c_str()));
+    }
+  }
   return OkStatus();
+}
+
+double LinkConfig::BandwidthAt(double time) const {
+  double rate = bandwidth_bps;
+  for (const BandwidthChange& c : bandwidth_changes) {
+    if (c.time > time) break;
+    rate = c.bandwidth_bps;
+  }
+  return rate;
 }
 
 LinkEmulator::LinkEmulator(LinkConfig config) : config_(std::move(config)), rng_(config_.seed) {
@@ -62,6 +87,24 @@ double LinkEmulator::Jitter() {
   if (config_.jitter_s <= 0.0) return 0.0;
   std::normal_distribution<double> normal(0.0, config_.jitter_s);
   return std::clamp(normal(rng_), -config_.delay_s, 3.0 * config_.jitter_s);
+}
+
+double LinkEmulator::TransmitEnd(double start, std::size_t bytes) const {
+  double bits = 8.0 * static_cast<double>(bytes);
+  double t = start;
+  // The first change after `start`, then one rate segment after another.
+  auto next = std::upper_bound(config_.bandwidth_changes.begin(), config_.bandwidth_changes.end(), t,
+                               [](double value, const BandwidthChange& c) { return value < c.time; });
+  while (true) {
+    const double rate = config_.BandwidthAt(t);
+    if (rate <= 0.0) return t;  // unlimited
+    const double segment_end = next != config_.bandwidth_changes.end() ? next->time : HUGE_VAL;
+    const double end = t + bits / rate;
+    if (end <= segment_end) return end;
+    bits -= rate * (segment_end - t);
+    t = segment_end;
+    ++next;
+  }
 }
 
 PacketFate LinkEmulator::Send(double time, std::size_t bytes) {
@@ -89,8 +132,7 @@ PacketFate LinkEmulator::Send(double time, std::size_t bytes) {
   }
 
   const double start = std::max(time, link_free_);
-  const double transmit = config_.bandwidth_bps > 0.0 ? 8.0 * static_cast<double>(bytes) / config_.bandwidth_bps : 0.0;
-  link_free_ = start + transmit;
+  link_free_ = TransmitEnd(start, bytes);
   if (start > time) {
     waiting_.emplace_back(start, bytes);
     waiting_bytes_ += bytes;

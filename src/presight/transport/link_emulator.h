@@ -11,8 +11,11 @@
 // and `reorder_probability` additionally holds a packet back by one extra jitter interval. A packet is
 // lost with probability `loss`, when the bytes waiting for the link exceed `queue_limit_bytes` (tail
 // drop: a slow link does not build unbounded latency), or when its transmission (from start to link_free) overlaps an
-// outage [start, end). Times are seconds on the caller's clock (simulated or wall); the emulator never reads a clock,
-// so it is deterministic for a given seed and sequence of calls.
+// outage [start, end). The link rate may change during a run (`bandwidth_changes`): from each change's
+// time on, the rate is its bandwidth, and a packet on the wire across a change takes the exact time the
+// two rates give (its bits are sent at the old rate up to the change, the rest at the new one). Times are seconds on
+// the caller's clock (simulated or wall); the emulator never reads a clock, so it is deterministic for a given seed and
+// sequence of calls.
 //
 // DelayLine<T> carries payloads through a LinkEmulator: Send() now, Receive() what has arrived by now.
 #pragma once
@@ -35,6 +38,12 @@ struct Outage {
   double end = 0.0;    // [s], > start
 };
 
+// From `time` on, the link rate is `bandwidth_bps` (0 = unlimited), until the next change.
+struct BandwidthChange {
+  double time = 0.0;           // [s]
+  double bandwidth_bps = 0.0;  // [bit/s]
+};
+
 struct LinkConfig {
   double delay_s = 0.5;              // one-way propagation delay [s]
   double jitter_s = 0.0;             // standard deviation of the delay's variation [s]
@@ -44,11 +53,18 @@ struct LinkConfig {
   bool preserve_order = true;
   std::size_t queue_limit_bytes = 0;  // bytes waiting for the link before tail drop; 0 = unlimited
   std::vector<Outage> outages;        // sorted or not; packets overlapping one are lost
+  // Changes of the link rate, sorted by time (non-decreasing); before the first one the rate is
+  // bandwidth_bps. Empty (the default): the rate never changes.
+  std::vector<BandwidthChange> bandwidth_changes;
   std::uint64_t seed = 1;
 
   // Checks ranges (finite, delay >= 0, jitter >= 0, bandwidth >= 0, probabilities in [0, 1], outages
-  // with end > start); the error names the field and value.
+  // with end > start, bandwidth changes finite, >= 0 and sorted by time); the error names the field
+  // and value.
   Status Validate() const;
+
+  // The link rate at `time` [bit/s] (0 = unlimited): bandwidth_bps or the last change at or before it.
+  double BandwidthAt(double time) const;
 };
 
 // What happened to one packet.
@@ -86,6 +102,8 @@ class LinkEmulator {
 
  private:
   double Jitter();
+  // When the last bit of `bytes` leaves the link if its first bit goes at `start`.
+  double TransmitEnd(double start, std::size_t bytes) const;
 
   LinkConfig config_;
   std::mt19937_64 rng_;

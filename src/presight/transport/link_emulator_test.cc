@@ -112,6 +112,55 @@ TEST(LinkEmulatorTest, CreateRefusesBadConfigurationNamingTheField) {
   EXPECT_NE(link.error().message().find("outage 0"), std::string::npos);
 }
 
+TEST(LinkEmulatorTest, BandwidthChangesAtGivenTimes) {
+  LinkConfig config;
+  config.delay_s = 0.5;
+  config.bandwidth_bps = 8e6;                           // 1 byte per microsecond
+  config.bandwidth_changes = {{1.0, 8e5}, {2.0, 0.0}};  // ten times slower from 1 s, unlimited from 2 s
+  EXPECT_DOUBLE_EQ(config.BandwidthAt(0.5), 8e6);
+  EXPECT_DOUBLE_EQ(config.BandwidthAt(1.0), 8e5);
+  EXPECT_DOUBLE_EQ(config.BandwidthAt(3.0), 0.0);
+  LinkEmulator link(config);
+  // Before the change: 10000 bytes take 10 ms.
+  EXPECT_NEAR(link.Send(0.0, 10000).arrival, 0.01 + 0.5, 1e-12);
+  // Across the change: 50000 bytes from 0.99 s send 10000 by 1.0 s, the other 40000 at 100 kB/s.
+  EXPECT_NEAR(link.Send(0.99, 50000).arrival, 1.0 + 0.4 + 0.5, 1e-12);
+  // After it: 1000 bytes take 10 ms at the slow rate.
+  EXPECT_NEAR(link.Send(1.5, 1000).arrival, 1.5 + 0.01 + 0.5, 1e-12);
+  // Across two changes: 80000 bytes from 1.9 s send 10000 by 2.0 s, the rest at once.
+  EXPECT_NEAR(link.Send(1.9, 80000).arrival, 2.0 + 0.5, 1e-12);
+  EXPECT_NEAR(link.Send(2.5, 1000000).arrival, 2.5 + 0.5, 1e-12);
+}
+
+TEST(LinkEmulatorTest, WithoutBandwidthChangesTheRateIsConstant) {
+  LinkConfig plain;
+  plain.bandwidth_bps = 1e6;
+  plain.jitter_s = 0.01;
+  plain.seed = 3;
+  LinkConfig with_late_change = plain;
+  with_late_change.bandwidth_changes = {{1e9, 2e6}};  // long after the packets below
+  LinkEmulator a(plain);
+  LinkEmulator b(with_late_change);
+  for (int i = 0; i < 200; ++i) {
+    const PacketFate fa = a.Send(i * 0.01, 1500);
+    const PacketFate fb = b.Send(i * 0.01, 1500);
+    ASSERT_EQ(fa.kind, fb.kind);
+    ASSERT_EQ(fa.arrival, fb.arrival);
+  }
+}
+
+TEST(LinkEmulatorTest, RefusesUnsortedOrNegativeBandwidthChanges) {
+  LinkConfig config;
+  config.bandwidth_changes = {{2.0, 1e6}, {1.0, 1e6}};
+  auto unsorted = LinkEmulator::Create(config);
+  ASSERT_FALSE(unsorted.ok());
+  EXPECT_NE(unsorted.error().message().find("sorted"), std::string::npos) << unsorted.error().message();
+  config.bandwidth_changes = {{1.0, -5.0}};
+  auto negative = LinkEmulator::Create(config);
+  ASSERT_FALSE(negative.ok());
+  EXPECT_NE(negative.error().message().find("bandwidth change 0"), std::string::npos) << negative.error().message();
+}
+
 TEST(DelayLineTest, DeliversPayloadsInArrivalOrder) {
   LinkConfig config;
   config.delay_s = 1.0;
