@@ -26,9 +26,8 @@ double PowerOf(double x, double m) {
 }  // namespace
 
 LinearTextures::LinearTextures(std::shared_ptr<const std::vector<model::Texture>> textures) : source_(textures) {
+  for (int i = 0; i < 256; ++i) linear_[i] = SrgbToLinear(static_cast<float>(i) / 255.0f);
   if (source_ == nullptr) return;
-  float table[256];
-  for (int i = 0; i < 256; ++i) table[i] = SrgbToLinear(static_cast<float>(i) / 255.0f);
   decoded_.resize(textures->size());
   for (std::size_t t = 0; t < textures->size(); ++t) {
     const Image& image = (*textures)[t].image;
@@ -36,26 +35,29 @@ LinearTextures::LinearTextures(std::shared_ptr<const std::vector<model::Texture>
     if (image.empty()) continue;
     d.width = image.width();
     d.height = image.height();
-    d.texels.resize(static_cast<std::size_t>(d.width) * d.height);
+    d.codes.resize(static_cast<std::size_t>(d.width) * d.height);
     for (int y = 0; y < d.height; ++y) {
       for (int x = 0; x < d.width; ++x) {
-        Eigen::Vector3f value;
+        std::array<uint8_t, 3> code;
         if (image.format() == PixelFormat::kRgb8) {
           const cv::Vec3b& p = image.At<cv::Vec3b>(x, y);
-          value = Eigen::Vector3f(table[p[0]], table[p[1]], table[p[2]]);
+          code = {p[0], p[1], p[2]};
         } else if (image.format() == PixelFormat::kGrey8) {
-          value = Eigen::Vector3f::Constant(table[image.At<uint8_t>(x, y)]);
+          const uint8_t g = image.At<uint8_t>(x, y);
+          code = {g, g, g};
         } else {
-          value = Eigen::Vector3f::Constant(1.0f);
+          code = {0, 0, 0};  // the image samples as white (below)
         }
-        d.texels[static_cast<std::size_t>(y) * d.width + x] = value;
+        d.codes[static_cast<std::size_t>(y) * d.width + x] = code;
       }
     }
+    if (image.format() != PixelFormat::kRgb8 && image.format() != PixelFormat::kGrey8) d.white = true;
   }
 }
 
 Eigen::Vector3f LinearTextures::Sample(int index, const Eigen::Vector2f& uv) const {
-  if (index < 0 || index >= static_cast<int>(decoded_.size()) || decoded_[index].texels.empty()) {
+  if (index < 0 || index >= static_cast<int>(decoded_.size()) || decoded_[index].codes.empty() ||
+      decoded_[index].white) {
     return Eigen::Vector3f::Ones();
   }
   const Decoded& d = decoded_[index];
@@ -66,8 +68,9 @@ Eigen::Vector3f LinearTextures::Sample(int index, const Eigen::Vector2f& uv) con
   auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
   const int x0 = wrap(static_cast<int>(fx), d.width), x1 = wrap(static_cast<int>(fx) + 1, d.width);
   const int y0 = wrap(static_cast<int>(fy), d.height), y1 = wrap(static_cast<int>(fy) + 1, d.height);
-  auto at = [&](int xx, int yy) -> const Eigen::Vector3f& {
-    return d.texels[static_cast<std::size_t>(yy) * d.width + xx];
+  auto at = [&](int xx, int yy) {
+    const std::array<uint8_t, 3>& c = d.codes[static_cast<std::size_t>(yy) * d.width + xx];
+    return Eigen::Vector3f(linear_[c[0]], linear_[c[1]], linear_[c[2]]);
   };
   return (1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x1, y0)) + ay * ((1 - ax) * at(x0, y1) + ax * at(x1, y1));
 }

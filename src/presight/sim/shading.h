@@ -12,6 +12,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -35,10 +37,14 @@ class LinearTextures {
   Eigen::Vector3f Sample(int index, const Eigen::Vector2f& uv) const;
 
  private:
+  // A texture keeps its 8-bit codes (3 bytes a texel, so a texture stays in cache) and decodes them
+  // through linear_ when sampled: the same values as decoding every texel up front.
   struct Decoded {
     int width = 0, height = 0;
-    std::vector<Eigen::Vector3f> texels;
+    std::vector<std::array<uint8_t, 3>> codes;  // sRGB codes, indices into linear_
+    bool white = false;                         // an image of another format samples as white
   };
+  float linear_[256] = {};                                     // sRGB code -> linear reflectance
   std::shared_ptr<const std::vector<model::Texture>> source_;  // held, so the identity stays unique
   std::vector<Decoded> decoded_;
 };
