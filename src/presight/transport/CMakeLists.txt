@@ -41,3 +41,9 @@ presight_add_test(transport_recording_test SRCS recording_test.cc DEPS presight:
 target_sources(presight_transport PRIVATE security.cc security.h)
 install(FILES security.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/presight/transport)
 presight_add_test(transport_security_test SRCS security_test.cc DEPS presight::transport)
+
+# Bandwidth-adaptive image coding (adaptive_coding.h).
+target_sources(presight_transport PRIVATE adaptive_coding.cc adaptive_coding.h)
+target_link_libraries(presight_transport PUBLIC presight::geometry)
+install(FILES adaptive_coding.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/presight/transport)
+presight_add_test(transport_adaptive_coding_test SRCS adaptive_coding_test.cc DEPS presight::transport)

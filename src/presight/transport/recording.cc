@@ -773,8 +773,8 @@ Result<Recording> Recording::Open(const std::string& path) {
     return Error(ErrorCode::kParse, fmt::format("recording '{}': format version {}; this build reads version {}", path,
                                                 version, kRecordingFormatVersion));
   }
-  PRESIGHT_ASSIGN_OR_RETURN(Statement metadata,
-                            Statement::Prepare(db, path, "SELECT key, value FROM metadata", ErrorCode::kParse));
+  constexpr std::string_view kMetadataSql = "SELECT key, value FROM metadata";
+  PRESIGHT_ASSIGN_OR_RETURN(Statement metadata, Statement::Prepare(db, path, kMetadataSql, ErrorCode::kParse));
   int rc = 0;
   while ((rc = sqlite3_step(metadata.get())) == SQLITE_ROW) {
     const auto* key = reinterpret_cast<const char*>(sqlite3_column_text(metadata.get(), 0));
@@ -800,11 +800,9 @@ const std::map<std::string, std::string>& Recording::metadata() const {
 
 Result<std::vector<TopicSummary>> Recording::Topics() const {
   PRESIGHT_CHECK(state_ != nullptr, "a moved-from Recording");
-  PRESIGHT_ASSIGN_OR_RETURN(
-      Statement stmt,
-      Statement::Prepare(state_->db, state_->path,
-                         "SELECT topic, type, COUNT(*), MIN(id) AS first FROM messages GROUP BY topic, type "
-                         "ORDER BY first"));
+  constexpr std::string_view kSql =
+      "SELECT topic, type, COUNT(*), MIN(id) AS first FROM messages GROUP BY topic, type ORDER BY first";
+  PRESIGHT_ASSIGN_OR_RETURN(Statement stmt, Statement::Prepare(state_->db, state_->path, kSql));
   std::vector<TopicSummary> topics;
   int rc = 0;
   while ((rc = sqlite3_step(stmt.get())) == SQLITE_ROW) {
@@ -824,10 +822,8 @@ template <typename Message>
 Result<std::vector<Recorded<Message>>> Recording::Read(std::string_view topic) const {
   PRESIGHT_CHECK(state_ != nullptr, "a moved-from Recording");
   const std::string& path = state_->path;
-  PRESIGHT_ASSIGN_OR_RETURN(
-      Statement stmt,
-      Statement::Prepare(state_->db, path,
-                         "SELECT id, type, received_ns, payload FROM messages WHERE topic = ?1 ORDER BY id"));
+  constexpr std::string_view kSql = "SELECT id, type, received_ns, payload FROM messages WHERE topic = ?1 ORDER BY id";
+  PRESIGHT_ASSIGN_OR_RETURN(Statement stmt, Statement::Prepare(state_->db, path, kSql));
   BindText(stmt.get(), 1, topic);
   std::vector<Recorded<Message>> out;
   int rc = 0;
