@@ -380,7 +380,7 @@ Result<CameraFrame> Renderer::RenderCamera(const model::SceneSnapshot& snapshot,
     cv::resize(fine, coarse, cv::Size(width, height), 0.0, 0.0, cv::INTER_AREA);
     frame.laser_radiance = Image(coarse);
   } else if (laser_in_shading && options_.laser_blur_px > 0.0) {
-    cv::Mat blurred;
+    cv::Mat blurred = Buffer(height, width, CV_32FC1);
     cv::GaussianBlur(frame.laser_radiance.mat(), blurred, cv::Size(0, 0), options_.laser_blur_px);
     frame.laser_radiance = Image(blurred);
   }

@@ -65,7 +65,8 @@ Eigen::Vector3f LinearTextures::Sample(int index, const Eigen::Vector2f& uv) con
   const double y = (uv.y() - std::floor(uv.y())) * d.height - 0.5;
   const double fx = std::floor(x), fy = std::floor(y);
   const float ax = static_cast<float>(x - fx), ay = static_cast<float>(y - fy);
-  auto wrap = [](int i, int n) { return ((i % n) + n) % n; };
+  // x and y lie in [-1, n - 0.5), so the neighbours are at most one period out: no division needed.
+  auto wrap = [](int i, int n) { return i < 0 ? i + n : (i >= n ? i - n : i); };
   const int x0 = wrap(static_cast<int>(fx), d.width), x1 = wrap(static_cast<int>(fx) + 1, d.width);
   const int y0 = wrap(static_cast<int>(fy), d.height), y1 = wrap(static_cast<int>(fy) + 1, d.height);
   auto at = [&](int xx, int yy) {
