@@ -27,3 +27,6 @@ presight_add_test(calib_sim_test SRCS calib_sim_test.cc
 presight_add_test(transport_multiprocess_test SRCS transport_multiprocess_test.cc DEPS presight::transport TIMEOUT 300)
 # DDS Security between processes: identities made by InitSecurity, intruders refused.
 presight_add_test(security_multiprocess_test SRCS security_multiprocess_test.cc DEPS presight::transport TIMEOUT 300)
+presight_add_test(security_cli_test SRCS security_cli_test.cc run_command.cc DEPS presight::util TIMEOUT 300)
+target_compile_definitions(security_cli_test PRIVATE PRESIGHT_EXECUTABLE="$<TARGET_FILE:presight>")
+add_dependencies(security_cli_test presight)

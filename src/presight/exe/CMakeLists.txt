@@ -6,6 +6,8 @@ add_library(presight_exe_commands STATIC
 target_link_libraries(presight_exe_commands PUBLIC presight::util CLI11::CLI11 nlohmann_json::nlohmann_json
                       PRIVATE presight::geometry presight::image presight::render presight::robot presight::calib
                               presight::sim presight::model presight::eval)
+target_sources(presight_exe_commands PRIVATE security_command.cc)  # `presight security`, with presight::transport
+target_link_libraries(presight_exe_commands PRIVATE presight::transport)
 presight_set_warnings(presight_exe_commands)
 
 presight_add_executable(presight SRCS main.cc DEPS presight_exe_commands)

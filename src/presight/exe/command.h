@@ -73,5 +73,6 @@ void RegisterCalibrateCommands(CommandRegistry& registry);
 void RegisterCalibrateGeometryCommands(CommandRegistry& registry);
 // `presight sim scenes`, `render` and `stripe` (sim_command.cc).
 void RegisterSimCommands(CommandRegistry& registry);
+void RegisterSecurityCommands(CommandRegistry& registry);  // `presight security init` (security_command.cc)
 
 }  // namespace presight::exe

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   presight::exe::RegisterCalibrateCommands(registry);
   presight::exe::RegisterCalibrateGeometryCommands(registry);
   presight::exe::RegisterSimCommands(registry);
+  presight::exe::RegisterSecurityCommands(registry);
 
   try {
     app.parse(argc, argv);
