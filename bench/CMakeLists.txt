@@ -5,3 +5,4 @@ presight_add_benchmark(robot_dynamics_bench SRCS robot_dynamics_bench.cc DEPS pr
 presight_add_benchmark(robot_control_bench SRCS robot_control_bench.cc DEPS presight::robot)
 presight_add_benchmark(render_bench SRCS render_bench.cc DEPS presight::render presight::model presight::image PkgConfig::epoxy opencv_imgproc)
 presight_add_benchmark(sim_render_bench SRCS sim_render_bench.cc DEPS presight::sim presight::model)
+presight_add_benchmark(transport_bench SRCS transport_bench.cc DEPS presight::transport presight::image)

@@ -531,10 +531,9 @@ struct RecorderState {
     insert = Statement();
     set_metadata = Statement();
     if (db != nullptr) {
-      // Fold the write-ahead log back into the file, so that a closed recording is one file that
-      // opens read-only anywhere.
+      // Delete the (empty) journal file, so that a closed recording is one file.
       if (sqlite3_exec(db, "PRAGMA journal_mode=DELETE", nullptr, nullptr, nullptr) != SQLITE_OK) {
-        spdlog::warn("recording '{}': leaving write-ahead-log mode: {}", path, sqlite3_errmsg(db));
+        spdlog::warn("recording '{}': removing the journal: {}", path, sqlite3_errmsg(db));
       }
       sqlite3_close(db);
     }
@@ -596,7 +595,7 @@ Result<Recorder> Recorder::Create(const std::string& path, const std::map<std::s
                                   bool overwrite) {
   if (path.empty()) return Error(ErrorCode::kInvalidArgument, "recording: the file name is empty");
   if (overwrite) {
-    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) PRESIGHT_TRY(RemoveIfPresent(path + suffix));
+    for (const char* suffix : {"", "-journal", "-wal", "-shm"}) PRESIGHT_TRY(RemoveIfPresent(path + suffix));
   }
   // O_EXCL: an existing file is refused atomically.
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
@@ -615,8 +614,7 @@ Result<Recorder> Recorder::Create(const std::string& path, const std::map<std::s
   auto fail = [&](Error error) -> Error {
     state.reset();
     (void)RemoveIfPresent(path);
-    (void)RemoveIfPresent(path + "-wal");
-    (void)RemoveIfPresent(path + "-shm");
+    (void)RemoveIfPresent(path + "-journal");
     return error;
   };
   if (sqlite3_open_v2(path.c_str(), &state->db, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
@@ -625,8 +623,10 @@ Result<Recorder> Recorder::Create(const std::string& path, const std::map<std::s
   const std::string setup = fmt::format(
       "PRAGMA application_id={};"
       "PRAGMA user_version={};"
-      "PRAGMA journal_mode=WAL;"
+      "PRAGMA page_size=65536;"
+      "PRAGMA journal_mode=TRUNCATE;"
       "PRAGMA synchronous=NORMAL;"
+      "PRAGMA cache_size=-16384;"
       "BEGIN;"
       "CREATE TABLE metadata(key TEXT PRIMARY KEY NOT NULL, value TEXT NOT NULL);"
       "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic TEXT NOT NULL, type TEXT NOT NULL,"

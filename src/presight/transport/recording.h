@@ -23,8 +23,11 @@
 // Durability: Append batches rows in one transaction, committed by Flush, by the destructor, and by
 // the next Append once the batch is kRecorderFlushRows rows, kRecorderFlushBytes bytes or
 // kRecorderFlushInterval old (monotonic time). A process that crashes loses at most that batch; the
-// file itself stays consistent (SQLite's write-ahead log). A closed recording is one self-contained
-// file (the log is folded back in when the Recorder is destroyed).
+// file itself stays consistent (SQLite's rollback journal, synchronous=NORMAL, a 16 MiB page cache so
+// that a batch stays in memory until its commit). Rows are appended at the end of the file, which a
+// rollback journal need not copy: the bench measured a third of the CPU time per 40 kB row of a
+// write-ahead log, which writes every page twice. A closed recording is one file (the journal
+// beside it is removed when the Recorder is destroyed).
 //
 // A recording file is outside input: a file that is not a presight recording, a truncated or garbled
 // payload, or a Read with the wrong message type for a topic gives an Error naming the file, the
@@ -53,7 +56,7 @@ namespace presight::transport {
 
 // The batch limits of Recorder (see above).
 inline constexpr std::size_t kRecorderFlushRows = 1000;
-inline constexpr std::size_t kRecorderFlushBytes = 16u << 20;
+inline constexpr std::size_t kRecorderFlushBytes = 8u << 20;
 inline constexpr Duration kRecorderFlushInterval = std::chrono::milliseconds(500);
 
 // The format version this code writes and reads (PRAGMA user_version of the file).
@@ -87,7 +90,7 @@ class Recorder {
  public:
   // Creates the recording file `path` with `metadata` (key/value text, e.g. the session
   // configuration as JSON). An existing file is refused (kRefused, naming it) unless `overwrite`,
-  // which replaces it (and any SQLite log files beside it). Errors: kIo when the file cannot be
+  // which replaces it (and any SQLite journal files beside it). Errors: kIo when the file cannot be
   // created or written, with SQLite's message.
   static Result<Recorder> Create(const std::string& path, const std::map<std::string, std::string>& metadata,
                                  bool overwrite = false);
@@ -96,7 +99,7 @@ class Recorder {
   Recorder& operator=(Recorder&& other) noexcept;
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
-  // Flushes (an error is logged), folds the log into the file and closes it.
+  // Flushes (an error is logged) and closes the file.
   ~Recorder();
 
   // Appends `message` (received at site time `received`) on `topic` (non-empty). The row is durable

@@ -289,7 +289,8 @@ TEST(RecordingTest, EveryMessageTypeRoundTrips) {
   auto none = recording->Read<JointStateMessage>("rt/nothing");
   ASSERT_TRUE(none.ok());
   EXPECT_TRUE(none->empty());
-  // A closed recording is one file (no log beside it).
+  // A closed recording is one file (no journal or log beside it).
+  EXPECT_FALSE(std::filesystem::exists(path + "-journal"));
   EXPECT_FALSE(std::filesystem::exists(path + "-wal"));
 }
 
