@@ -1,8 +1,10 @@
 // Frame time of the operator's rasterizer (presight::render::SceneRenderer) on a headless context:
 // the projective-textured draw of a work-cell-like scene of about 20k triangles from a display camera
 // at 1280x720, textured from one delayed 1280x720 camera image with lens distortion while parts have
-// moved since it was taken, against the baseline of a full-screen textured quad (a 1280x720 image
-// drawn to the 1280x720 target) in the same process. Each frame ends with glFinish, so the times are
+// moved since it was taken, and the same view drawn from the texture-space memory (render/atlas_renderer.h:
+// the image baked once into the model's texture atlas, then one atlas lookup per pixel), against the
+// baseline of a full-screen textured quad (a 1280x720 image drawn to the 1280x720 target) in the same
+// process. Each frame ends with glFinish, so the times are
 // the whole rendering work. Prints p50, p99 and mean for both and the ratio of the medians.
 //
 //   render_bench [frames=300] [width=1280] [height=720] [folder for source.png, predicted.png, model.png]
@@ -26,6 +28,8 @@
 #include "presight/image/image_io.h"
 #include "presight/model/mesh.h"
 #include "presight/model/workcell.h"
+#include "presight/photometry/texture_atlas.h"
+#include "presight/render/atlas_renderer.h"
 #include "presight/render/egl_context.h"
 #include "presight/render/scene_renderer.h"
 
@@ -332,6 +336,52 @@ int main(int argc, char** argv) {
   colour_only.fill_untextured_with_model = false;
   const Timing projective_colour =
       TimeFrames(frames, [&] { failed |= !renderer.DrawProjective(now, display, colour_only, target).ok(); });
+  // The texture-space memory: the atlas of the scene at the source camera's resolution (texel size =
+  // distance / fx, at most 4096x4096), the source baked into it once; then one textured draw per frame.
+  std::vector<presight::photometry::AtlasPart> atlas_parts;
+  const Rigid3 source_from_world = world_from_source.Inverse();
+  for (const model::PosedPart& part : then.parts) {
+    if (part.mesh == nullptr || part.mesh->triangles.empty()) continue;
+    const double distance =
+        std::max(0.3, (source_from_world * part.world_from_part * part.mesh->Bounds().center()).norm());
+    atlas_parts.push_back({part.part_id, part.mesh, distance / source_camera.fx});
+  }
+  auto layout = presight::photometry::BuildTextureAtlas(atlas_parts);
+  if (!layout.ok()) {
+    std::fprintf(stderr, "render_bench: %s\n", layout.error().message().c_str());
+    return 1;
+  }
+  const auto bake_start = std::chrono::steady_clock::now();
+  auto atlas_or = render::AtlasRenderer::Create(std::move(*layout), then);
+  if (!atlas_or.ok()) {
+    std::fprintf(stderr, "render_bench: %s\n", atlas_or.error().message().c_str());
+    return 1;
+  }
+  render::AtlasRenderer& atlas = **atlas_or;
+  glFinish();
+  const double create_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - bake_start).count();
+  std::vector<double> bake_ms;
+  for (int i = 0; i < 5; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    failed |= !atlas.Bake(source, then, {}).ok();
+    glFinish();
+    bake_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  const Timing bake = Summarize(bake_ms);
+  const Timing atlas_full =
+      TimeFrames(frames, [&] { failed |= !atlas.Draw(now, display, options.draw, true, target).ok(); });
+  auto atlas_textured = target.ReadTexturedMask();
+  const double atlas_textured_fraction =
+      atlas_textured.ok() ? static_cast<double>(atlas_textured->CountValid()) / (static_cast<double>(width) * height)
+                          : 0.0;
+  if (!folder.empty()) (void)presight::WriteImage(folder + "/atlas.png", *target.ReadColour());
+  render::DrawOptions atlas_display = options.draw;
+  atlas_display.write_ids = false;
+  atlas_display.cull_back_faces = true;
+  const Timing atlas_colour =
+      TimeFrames(frames, [&] { failed |= !atlas.Draw(now, display, atlas_display, true, target).ok(); });
+
   render::DrawOptions model_options;
   const Timing model_view =
       TimeFrames(frames, [&] { failed |= !renderer.DrawModel(now, display, model_options, target).ok(); });
@@ -353,10 +403,20 @@ int main(int argc, char** argv) {
   };
   row("projective texture, colour + depth + ids", projective);
   row("projective texture, display (colour only)", projective_colour);
+  row("atlas, colour + depth + weight + ids", atlas_full);
+  row("atlas, display (colour + depth + weight)", atlas_colour);
   row("model view (hemisphere, textures)", model_view);
   row("full-screen textured quad", quad);
   std::printf("pixels textured from the source: %.1f %%\n", 100.0 * textured_fraction);
   std::printf("ratio projective / quad (p50): %.2f (display: %.2f)\n", projective.p50 / quad.p50,
               projective_colour.p50 / quad.p50);
+  const render::AtlasStats stats = atlas.stats();
+  std::printf(
+      "atlas %dx%d (texel sizes scaled by %.2f to fit, occupancy %.2f): create %.0f ms, bake p50 %.1f ms; pixels "
+      "textured %.1f %%\n",
+      stats.width, stats.height, atlas.atlas().scale, stats.occupancy, create_ms, bake.p50,
+      100.0 * atlas_textured_fraction);
+  std::printf("ratio atlas / quad (p50): %.2f (display: %.2f); projective display / atlas display: %.1f\n",
+              atlas_full.p50 / quad.p50, atlas_colour.p50 / quad.p50, projective_colour.p50 / atlas_colour.p50);
   return 0;
 }

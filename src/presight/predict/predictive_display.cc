@@ -59,9 +59,12 @@ Result<photometry::TextureAtlas> LayOutAtlas(const model::Scene& scene, const mo
     double best = 0.005;
     bool found = false;
     for (const model::PosedCamera& camera : initial.cameras) {
-      const double distance = std::max(options.min_distance, std::sqrt(world.squaredExteriorDistance(
-                                                                 camera.world_from_camera.translation())));
-      const double size = distance / (camera.spec.model.fx * options.texels_per_pixel);
+      // The distance to the part's centre: the room around the cameras is not at distance 0.
+      const double distance =
+          std::max(options.min_distance, (world.center() - camera.world_from_camera.translation()).norm());
+      // Surfaces behind the camera are seen only when the head turns: coarser texels there.
+      const bool behind = (camera.world_from_camera.Inverse() * world.center()).z() < 0.0;
+      const double size = (behind ? 4.0 : 1.0) * distance / (camera.spec.model.fx * options.texels_per_pixel);
       if (!found || size < best) best = size;
       found = true;
     }

@@ -68,10 +68,11 @@ enum class Texturing {
 // fill of untextured pixels are those of DisplayOptions::projective, which mean the same there.
 struct AtlasMemoryOptions {
   photometry::AtlasOptions layout;  // atlas size limit, gutters, triangle splitting
-  // Texel size of a part: its distance from the nearest camera of the scene (at least min_distance)
-  // over (that camera's fx times texels_per_pixel), scaled up together when the atlas is full.
+  // Texel size of a part: the distance of its centre from the nearest camera of the scene (at least min_distance)
+  // over (that camera's fx times texels_per_pixel), four times that for parts behind it, all scaled
+  // up together when the atlas is full (TextureAtlas::scale).
   double texels_per_pixel = 1.0;
-  double min_distance = 0.3;  // [m]
+  double min_distance = 1.0;   // [m] (the sensor head's own parts and the arm near it: no finer)
   double older_weight = 0.05;  // render::AtlasBakeOptions::older_weight
   int occluder_margin = 1;     // render::AtlasBakeOptions::occluder_margin
 
@@ -119,8 +120,7 @@ class PredictiveDisplay {
   Status Render(double t_p, const render::RenderCamera& view, render::RenderTarget& target);
   // Render with a given texturing, whatever the options chose (both memories are kept), e.g. to
   // compare the two in one process.
-  Status RenderWith(Texturing texturing, double t_p, const render::RenderCamera& view,
-                    render::RenderTarget& target);
+  Status RenderWith(Texturing texturing, double t_p, const render::RenderCamera& view, render::RenderTarget& target);
   // Left and right eye cameras: `eye` (intrinsics) at world_from_head * (-/+ ipd/2 along x).
   Status RenderStereo(double t_p, const Rigid3& world_from_head, const CameraModel& eye, double ipd,
                       render::RenderTarget& left, render::RenderTarget& right);

@@ -287,7 +287,8 @@ TEST_P(PredictiveDisplayTest, StereoGivesTwoEyesAndBadImagesAreRefused) {
 INSTANTIATE_TEST_SUITE_P(Texturings, PredictiveDisplayTest,
                          ::testing::Values(Texturing::kAtlas, Texturing::kProjective),
                          [](const ::testing::TestParamInfo<Texturing>& param_info) {
-                           return param_info.param == Texturing::kAtlas ? std::string("Atlas") : std::string("Projective");
+                           return param_info.param == Texturing::kAtlas ? std::string("Atlas")
+                                                                        : std::string("Projective");
                          });
 
 TEST(TextureMemoryTest, KeepsTheNewestAndOlderFramesThatAddCoverage) {

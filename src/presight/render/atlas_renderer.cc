@@ -279,8 +279,7 @@ bool MayBeInView(const Eigen::AlignedBox3d& bounds, const Rigid3& camera_from_pa
                  double near_plane) {
   int left = 0, right = 0, top = 0, bottom = 0, behind = 0;
   for (int corner = 0; corner < 8; ++corner) {
-    const Eigen::Vector3d p =
-        camera_from_part * bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner));
+    const Eigen::Vector3d p = camera_from_part * bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner));
     if (p.z() < near_plane) {
       ++behind;
       continue;
@@ -299,13 +298,13 @@ bool MayBeInView(const Eigen::AlignedBox3d& bounds, const Rigid3& camera_from_pa
 
 Status AtlasBakeOptions::Validate() const {
   if (!(depth_tolerance >= 0.0) || !std::isfinite(depth_tolerance)) {
-    return Error(ErrorCode::kInvalidArgument, "atlas: depth_tolerance = " + FormatShortest(depth_tolerance) +
-                                                  " must be finite and non-negative");
+    return Error(ErrorCode::kInvalidArgument,
+                 "atlas: depth_tolerance = " + FormatShortest(depth_tolerance) + " must be finite and non-negative");
   }
   if (!(depth_tolerance_relative >= 0.0) || !std::isfinite(depth_tolerance_relative)) {
-    return Error(ErrorCode::kInvalidArgument, "atlas: depth_tolerance_relative = " +
-                                                  FormatShortest(depth_tolerance_relative) +
-                                                  " must be finite and non-negative");
+    return Error(ErrorCode::kInvalidArgument,
+                 "atlas: depth_tolerance_relative = " + FormatShortest(depth_tolerance_relative) +
+                     " must be finite and non-negative");
   }
   if (!(min_cos_angle >= 0.0 && min_cos_angle <= 1.0)) {
     return Error(ErrorCode::kInvalidArgument,
@@ -323,8 +322,7 @@ Status AtlasBakeOptions::Validate() const {
 }
 
 AtlasRenderer::~AtlasRenderer() {
-  const unsigned textures[] = {accumulation_,  display_, model_fill_, redirect_, source_texture_,
-                               visibility_texture_};
+  const unsigned textures[] = {accumulation_, display_, model_fill_, redirect_, source_texture_, visibility_texture_};
   glDeleteTextures(static_cast<GLsizei>(std::size(textures)), textures);
   const unsigned framebuffers[] = {accumulation_framebuffer_, display_framebuffer_, visibility_framebuffer_};
   glDeleteFramebuffers(static_cast<GLsizei>(std::size(framebuffers)), framebuffers);
@@ -351,16 +349,15 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
                             GlProgram::Build("atlas bake", version, kBakeVertexShader, kBakeFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->clear_program_,
                             GlProgram::Build("atlas clear", version, kClearVertexShader, kClearFragmentShader));
-  PRESIGHT_ASSIGN_OR_RETURN(r->resolve_program_,
-                            GlProgram::Build("atlas resolve", version, kFullScreenVertexShader, kResolveFragmentShader));
+  PRESIGHT_ASSIGN_OR_RETURN(
+      r->resolve_program_, GlProgram::Build("atlas resolve", version, kFullScreenVertexShader, kResolveFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->depth_program_,
                             GlProgram::Build("atlas visibility", version, kDepthVertexShader, kDepthFragmentShader));
   for (int fill = 0; fill < 2; ++fill) {
-    PRESIGHT_ASSIGN_OR_RETURN(
-        r->draw_programs_[fill],
-        GlProgram::Build(fill ? "atlas draw (model fill)" : "atlas draw", version + "#define FILL_WITH_MODEL " +
-                                                                             std::to_string(fill) + "\n",
-                         kDrawVertexShader, kDrawFragmentShader));
+    PRESIGHT_ASSIGN_OR_RETURN(r->draw_programs_[fill],
+                              GlProgram::Build(fill ? "atlas draw (model fill)" : "atlas draw",
+                                               version + "#define FILL_WITH_MODEL " + std::to_string(fill) + "\n",
+                                               kDrawVertexShader, kDrawFragmentShader));
     glProgramUniform1i(r->draw_programs_[fill].id(), r->draw_programs_[fill].Uniform("u_atlas"), 0);
   }
   PRESIGHT_ASSIGN_OR_RETURN(const GlProgram fill_program,
@@ -442,8 +439,7 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   {
     cv::Mat rgba(height, width, CV_8UC4);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
-    glGetTextureImage(r->model_fill_, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(rgba.total() * 4),
-                      rgba.data);
+    glGetTextureImage(r->model_fill_, 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(rgba.total() * 4), rgba.data);
     cv::Mat alpha;
     cv::extractChannel(rgba, alpha, 3);
     const cv::Mat uncovered = alpha == 0;  // distanceTransform measures to the nearest zero: covered texels

@@ -62,7 +62,8 @@ model::Texture Smooth(int size, int seed) {
       for (int c = 0; c < 3; ++c) {
         const double u = 2.0 * std::numbers::pi * x / size, v = 2.0 * std::numbers::pi * y / size;
         const double value = 128.0 + 60.0 * std::sin(2.0 * u + p[c][0]) * std::cos(3.0 * v + p[c][1]) +
-                             40.0 * std::sin(5.0 * u + 4.0 * v + p[c][2]) + 20.0 * std::cos(7.0 * v - 3.0 * u + p[c][3]);
+                             40.0 * std::sin(5.0 * u + 4.0 * v + p[c][2]) +
+                             20.0 * std::cos(7.0 * v - 3.0 * u + p[c][3]);
         out[c] = cv::saturate_cast<uint8_t>(value);
       }
     }
@@ -71,10 +72,10 @@ model::Texture Smooth(int size, int seed) {
 
 // A 2 m x 1.5 m wall at x = 2 facing -x (towards the cameras), textured, and optionally a red box
 // in front of it.
-model::SceneSnapshot Scene(bool with_box, const Rigid3& world_from_wall = Rigid3(
-                                              Eigen::Quaterniond(Eigen::AngleAxisd(-std::numbers::pi / 2,
-                                                                                   Eigen::Vector3d::UnitY())),
-                                              Eigen::Vector3d(2.0, 0.0, 0.0))) {
+model::SceneSnapshot Scene(bool with_box,
+                           const Rigid3& world_from_wall = Rigid3(
+                               Eigen::Quaterniond(Eigen::AngleAxisd(-std::numbers::pi / 2, Eigen::Vector3d::UnitY())),
+                               Eigen::Vector3d(2.0, 0.0, 0.0))) {
   static const auto wall = std::make_shared<const model::TriangleMesh>(model::MakePlane(2.0, 1.5, 4, 3));
   static const auto box = std::make_shared<const model::TriangleMesh>(model::MakeBox({0.3, 0.3, 0.3}));
   model::SceneSnapshot snapshot;
@@ -98,7 +99,8 @@ model::SceneSnapshot Scene(bool with_box, const Rigid3& world_from_wall = Rigid3
   textured.uv_scale = 0.5f;  // the texture spans 2 m
   model::Material red;
   red.albedo = Eigen::Vector3f(0.8f, 0.02f, 0.02f);
-  snapshot.materials = std::make_shared<const std::vector<model::Material>>(std::vector<model::Material>{textured, red});
+  snapshot.materials =
+      std::make_shared<const std::vector<model::Material>>(std::vector<model::Material>{textured, red});
   snapshot.textures = std::make_shared<const std::vector<model::Texture>>(std::vector<model::Texture>{Smooth(256, 3)});
   return snapshot;
 }
@@ -187,8 +189,8 @@ TEST_F(AtlasRendererTest, ReproducesThePlaneSeenFromTheSourceCamera) {
   RecordProperty("psnr_db", std::to_string(*psnr));
 
   // The part carries its texels: the wall moved and the camera with it show the same image.
-  const Rigid3 moved = Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ())),
-                              Eigen::Vector3d(0.3, -0.4, 0.1));
+  const Rigid3 moved =
+      Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(0.3, -0.4, 0.1));
   const model::SceneSnapshot later = Scene(false, moved * scene.parts[0].world_from_part);
   RenderCamera follower = camera;
   follower.world_from_camera = moved * camera.world_from_camera;
@@ -237,8 +239,8 @@ TEST_F(AtlasRendererTest, TexelsSeenEarlierKeepTheirColourOutOfView) {
   // texels out of view keep the first image's colour; the newest image wins where it sees the wall.
   RenderCamera away = camera;
   away.world_from_camera =
-      camera.world_from_camera * Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(2.5, Eigen::Vector3d::UnitY())),
-                                        Eigen::Vector3d::Zero());
+      camera.world_from_camera *
+      Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(2.5, Eigen::Vector3d::UnitY())), Eigen::Vector3d::Zero());
   const auto [away_photo, away_ids] = Photograph(scene, away);
   ASSERT_TRUE((*atlas)->Bake(Source(away_photo, away), scene, {}).ok());
   EXPECT_EQ((*atlas)->stats().parts_baked, 0);
