@@ -54,6 +54,10 @@ Status LightingOptions::Validate() const {
   PRESIGHT_TRY(Positive("max_bounces", max_bounces));
   PRESIGHT_TRY(NonNegative("roulette_after", roulette_after));
   PRESIGHT_TRY(NonNegative("threads", threads));
+  if (!std::isfinite(update_view_fraction) || update_view_fraction < 0.0) {
+    return Error(ErrorCode::kInvalidArgument,
+                 StringPrintf("LightingOptions.update_view_fraction = %g must be >= 0", update_view_fraction));
+  }
   return OkStatus();
 }
 
@@ -90,76 +94,103 @@ Eigen::Vector3f TracePathRadiance(const model::SceneSnapshot& snapshot, const Em
   return radiance;
 }
 
-bool LightingCache::Update(const model::SceneSnapshot& snapshot, const EmbreeScene& scene,
-                           const LinearTextures& textures, const LightingOptions& options) {
-  bool same = built_ && key_ == snapshot.lighting_key && options_ == options && parts_.size() == snapshot.parts.size();
-  for (std::size_t i = 0; same && i < parts_.size(); ++i) same = parts_[i].mesh == snapshot.parts[i].mesh.get();
-  if (same) return false;
+namespace {
 
-  Stopwatch stopwatch;
-  const int64_t rays_before = scene.rays_traced();
-  options_ = options;
-  key_ = snapshot.lighting_key;
-  parts_.assign(snapshot.parts.size(), PartMap{});
-  texel_count_ = 0;
-  light_count_ = static_cast<int>(snapshot.lights.size());
-  // Lay out the grids.
-  struct Chunk {
-    int part, begin, end;
-  };
-  std::vector<Chunk> chunks;
-  for (std::size_t p = 0; p < snapshot.parts.size(); ++p) {
-    PartMap& map = parts_[p];
-    const model::TriangleMesh& mesh = *snapshot.parts[p].mesh;
-    map.mesh = &mesh;
-    map.triangles.resize(mesh.triangles.size());
-    int offset = 0;
-    for (int t = 0; t < mesh.triangle_count(); ++t) {
-      Eigen::Vector3d v[3];
-      scene.TriangleInWorld(static_cast<int>(p), t, v);
-      double lengths[3];
-      for (int k = 0; k < 3; ++k) lengths[k] = (v[(k + 2) % 3] - v[(k + 1) % 3]).norm();  // opposite vertex k
-      const int apex = static_cast<int>(std::min_element(lengths, lengths + 3) - lengths);
-      const double long_side = std::max(lengths[(apex + 1) % 3], lengths[(apex + 2) % 3]);
-      TriangleMap& tm = map.triangles[t];
-      tm.apex = apex;
-      tm.na = std::clamp(static_cast<int>(std::ceil(long_side / options.texel_size)), 1, options.max_texels_per_edge);
-      tm.nb =
-          std::clamp(static_cast<int>(std::ceil(lengths[apex] / options.texel_size)), 1, options.max_texels_per_edge);
-      tm.offset = offset;
-      offset += tm.na * tm.nb;
-    }
-    map.texels.assign(offset, Eigen::Vector3f::Zero());
-    map.visibility.assign(static_cast<std::size_t>(offset) * light_count_, 1.0f);
-    texel_count_ += offset;
-    for (int begin = 0; begin < offset; begin += kChunk) {
-      chunks.push_back({static_cast<int>(p), begin, std::min(offset, begin + kChunk)});
-    }
+bool SamePose(const Rigid3& a, const Rigid3& b) {
+  return a.translation() == b.translation() && a.rotation().coeffs() == b.rotation().coeffs();
+}
+
+bool SameLight(const model::PosedLight& a, const model::PosedLight& b) {
+  const model::Light& x = a.light;
+  const model::Light& y = b.light;
+  return x.kind == y.kind && x.on == y.on && x.size == y.size && x.radiance == y.radiance &&
+         x.intensity == y.intensity && x.spot_inner == y.spot_inner && x.spot_outer == y.spot_outer &&
+         SamePose(a.world_from_light, b.world_from_light);
+}
+
+// The smallest distance from `c` to the segment from `p` to `q`.
+double SegmentDistance(const Eigen::Vector3d& c, const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
+  const Eigen::Vector3d d = q - p;
+  const double length2 = d.squaredNorm();
+  const double t = length2 > 0.0 ? std::clamp((c - p).dot(d) / length2, 0.0, 1.0) : 0.0;
+  return (p + t * d - c).norm();
+}
+
+}  // namespace
+
+LightingCache::Sphere LightingCache::BoundingSphere(const model::PosedPart& part) {
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  const Eigen::Matrix3d r = part.world_from_part.RotationMatrix();
+  const Eigen::Vector3d& t = part.world_from_part.translation();
+  for (const Eigen::Vector3f& v : part.mesh->positions) {
+    const Eigen::Vector3d w = r * v.cast<double>() + t;
+    lo = lo.cwiseMin(w);
+    hi = hi.cwiseMax(w);
   }
-  // Fill the texels.
-  ParallelFor(static_cast<int>(chunks.size()), options.threads, [&](int c) {
-    const Chunk& chunk = chunks[c];
-    PartMap& map = parts_[chunk.part];
-    // The triangle holding the chunk's first texel, then walk forward.
-    int t = static_cast<int>(std::upper_bound(map.triangles.begin(), map.triangles.end(), chunk.begin,
-                                              [](int value, const TriangleMap& tm) { return value < tm.offset; }) -
-                             map.triangles.begin()) -
-            1;
-    for (int k = chunk.begin; k < chunk.end; ++k) {
-      while (k >= map.triangles[t].offset + map.triangles[t].na * map.triangles[t].nb) ++t;
-      const TriangleMap& tm = map.triangles[t];
-      const int local = k - tm.offset;
-      const double a = (local / tm.nb + 0.5) / tm.na;
-      const double b = (local % tm.nb + 0.5) / tm.nb;
-      double w[3];
-      w[tm.apex] = 1.0 - a;
-      w[(tm.apex + 1) % 3] = a * (1.0 - b);
-      w[(tm.apex + 2) % 3] = a * b;
-      const SurfaceHit surface = scene.SurfaceAt(chunk.part, t, w[1], w[2]);
+  if (part.mesh->positions.empty()) return {t, 0.0};
+  return {0.5 * (lo + hi), 0.5 * (hi - lo).norm()};
+}
+
+int LightingCache::LayOut(int p, const model::SceneSnapshot& snapshot, const EmbreeScene& scene) {
+  PartMap& map = parts_[p];
+  const model::TriangleMesh& mesh = *snapshot.parts[p].mesh;
+  map.mesh = &mesh;
+  map.triangles.assign(mesh.triangles.size(), TriangleMap{});
+  int offset = 0;
+  for (int t = 0; t < mesh.triangle_count(); ++t) {
+    Eigen::Vector3d v[3];
+    scene.TriangleInWorld(p, t, v);
+    double lengths[3];
+    for (int k = 0; k < 3; ++k) lengths[k] = (v[(k + 2) % 3] - v[(k + 1) % 3]).norm();  // opposite vertex k
+    const int apex = static_cast<int>(std::min_element(lengths, lengths + 3) - lengths);
+    const double long_side = std::max(lengths[(apex + 1) % 3], lengths[(apex + 2) % 3]);
+    TriangleMap& tm = map.triangles[t];
+    tm.apex = apex;
+    tm.na = std::clamp(static_cast<int>(std::ceil(long_side / options_.texel_size)), 1, options_.max_texels_per_edge);
+    tm.nb =
+        std::clamp(static_cast<int>(std::ceil(lengths[apex] / options_.texel_size)), 1, options_.max_texels_per_edge);
+    tm.offset = offset;
+    offset += tm.na * tm.nb;
+  }
+  map.texels.assign(offset, Eigen::Vector3f::Zero());
+  map.visibility.assign(static_cast<std::size_t>(offset) * light_count_, 1.0f);
+  return offset;
+}
+
+int LightingCache::TriangleOf(const PartMap& map, int texel) {
+  return static_cast<int>(std::upper_bound(map.triangles.begin(), map.triangles.end(), texel,
+                                           [](int value, const TriangleMap& tm) { return value < tm.offset; }) -
+                          map.triangles.begin()) -
+         1;
+}
+
+SurfaceHit LightingCache::TexelSurface(const EmbreeScene& scene, int part, int triangle, int texel) const {
+  const TriangleMap& tm = parts_[part].triangles[triangle];
+  const int local = texel - tm.offset;
+  const double a = (local / tm.nb + 0.5) / tm.na;
+  const double b = (local % tm.nb + 0.5) / tm.nb;
+  double w[3];
+  w[tm.apex] = 1.0 - a;
+  w[(tm.apex + 1) % 3] = a * (1.0 - b);
+  w[(tm.apex + 2) % 3] = a * b;
+  return scene.SurfaceAt(part, triangle, w[1], w[2]);
+}
+
+void LightingCache::FillTexels(const model::SceneSnapshot& snapshot, const EmbreeScene& scene,
+                               const LinearTextures& textures, const std::vector<TexelRef>& texels) {
+  const LightingOptions& options = options_;
+  const int chunks = static_cast<int>((texels.size() + kChunk - 1) / kChunk);
+  ParallelFor(chunks, options.threads, [&](int c) {
+    const std::size_t end = std::min(texels.size(), static_cast<std::size_t>(c + 1) * kChunk);
+    for (std::size_t i = static_cast<std::size_t>(c) * kChunk; i < end; ++i) {
+      const int p = texels[i].part, k = texels[i].texel;
+      PartMap& map = parts_[p];
+      const SurfaceHit surface = TexelSurface(scene, p, TriangleOf(map, k), k);
       const Eigen::Vector3d normal = FrontNormal(surface);
       const Eigen::Vector3d start =
           surface.point_in_world + RayEpsilon(surface.point_in_world) * surface.geometric_normal_in_world;
-      SampleStream random(options.seed, kDomainTexel, static_cast<uint64_t>(chunk.part), static_cast<uint64_t>(k));
+      SampleStream random(options.seed, kDomainTexel, static_cast<uint64_t>(p), static_cast<uint64_t>(k));
       Eigen::Vector3f h =
           DirectIrradiance(snapshot, scene, start, normal, options.direct_samples, random,
                            light_count_ > 0 ? &map.visibility[static_cast<std::size_t>(k) * light_count_] : nullptr);
@@ -177,11 +208,129 @@ bool LightingCache::Update(const model::SceneSnapshot& snapshot, const EmbreeSce
       map.texels[k] = h;
     }
   });
+}
+
+bool LightingCache::Update(const model::SceneSnapshot& snapshot, const EmbreeScene& scene,
+                           const LinearTextures& textures, const LightingOptions& options) {
+  bool same = built_ && key_ == snapshot.lighting_key && options_ == options && parts_.size() == snapshot.parts.size();
+  for (std::size_t i = 0; same && i < parts_.size(); ++i) same = parts_[i].mesh == snapshot.parts[i].mesh.get();
+  if (same) return false;
+
+  Stopwatch stopwatch;
+  const int64_t rays_before = scene.rays_traced();
+  // Only poses changed (same meshes, materials, textures, lights and options): an incremental update.
+  bool incremental = built_ && options.incremental_updates && options_ == options &&
+                     parts_.size() == snapshot.parts.size() && materials_ == snapshot.materials.get() &&
+                     textures_ == snapshot.textures.get() && lights_.size() == snapshot.lights.size();
+  for (std::size_t i = 0; incremental && i < parts_.size(); ++i) {
+    incremental = parts_[i].mesh == snapshot.parts[i].mesh.get() && part_materials_[i] == snapshot.parts[i].material;
+  }
+  for (std::size_t l = 0; incremental && l < lights_.size(); ++l) {
+    incremental = SameLight(lights_[l], snapshot.lights[l]);
+  }
+  options_ = options;
+  key_ = snapshot.lighting_key;
+  light_count_ = static_cast<int>(snapshot.lights.size());
+  std::vector<TexelRef> work;
+  if (incremental) {
+    // The moved parts' bounds before and after.
+    std::vector<Sphere> moved;
+    std::vector<int> moved_parts;
+    for (std::size_t p = 0; p < parts_.size(); ++p) {
+      if (SamePose(poses_[p], snapshot.parts[p].world_from_part)) continue;
+      moved_parts.push_back(static_cast<int>(p));
+      moved.push_back(bounds_[p]);
+      bounds_[p] = BoundingSphere(snapshot.parts[p]);
+      moved.push_back(bounds_[p]);
+    }
+    // The lights as spheres that hold them (shadow rays end inside them).
+    std::vector<Sphere> lights;
+    for (const model::PosedLight& light : snapshot.lights) {
+      if (!light.light.on) continue;
+      const double radius = light.light.kind == model::Light::Kind::kArea ? 0.5 * light.light.size.norm() : 0.0;
+      lights.push_back({light.world_from_light.translation(), radius});
+    }
+    std::vector<uint8_t> is_moved(parts_.size(), 0);
+    texel_count_ = 0;
+    for (int p : moved_parts) {
+      is_moved[p] = 1;
+      LayOut(p, snapshot, scene);
+    }
+    for (std::size_t p = 0; p < parts_.size(); ++p) texel_count_ += static_cast<int64_t>(parts_[p].texels.size());
+    // A static texel is recomputed when a shadow ray to a light may pass through a moved part's old or
+    // new bounds, or when those bounds cover more than update_view_fraction of its cosine-weighted
+    // hemisphere (its indirect light may then change by more than the sampling noise).
+    std::vector<std::vector<uint8_t>> marks(parts_.size());
+    const double fraction = options.update_view_fraction;
+    ParallelFor(static_cast<int>(parts_.size()), options.threads, [&](int p) {
+      const PartMap& map = parts_[p];
+      marks[p].assign(map.texels.size(), is_moved[p]);
+      if (is_moved[p] != 0 || moved.empty()) return;
+      for (int t = 0; t < static_cast<int>(map.triangles.size()); ++t) {
+        const TriangleMap& tm = map.triangles[t];
+        for (int k = tm.offset; k < tm.offset + tm.na * tm.nb; ++k) {
+          const SurfaceHit surface = TexelSurface(scene, p, t, k);
+          const Eigen::Vector3d normal = FrontNormal(surface);
+          const Eigen::Vector3d& point = surface.point_in_world;
+          bool affected = false;
+          for (const Sphere& b : moved) {
+            const Eigen::Vector3d to_centre = b.centre - point;
+            const double d = to_centre.norm();
+            if (d <= b.radius) {
+              affected = true;
+            } else if (normal.dot(to_centre) > -b.radius - 1e-3) {
+              // In front: the bounds' share of the cosine-weighted hemisphere is at most (r / d)^2.
+              affected = b.radius * b.radius > fraction * d * d;
+              for (std::size_t l = 0; !affected && l < lights.size(); ++l) {
+                affected = SegmentDistance(b.centre, point, lights[l].centre) <= b.radius + lights[l].radius;
+              }
+            }
+            if (affected) break;
+          }
+          marks[p][k] = affected ? 1 : 0;
+        }
+      }
+    });
+    for (std::size_t p = 0; p < parts_.size(); ++p) {
+      poses_[p] = snapshot.parts[p].world_from_part;
+      for (int k = 0; k < static_cast<int>(marks[p].size()); ++k) {
+        if (marks[p][k] != 0) work.push_back({static_cast<int>(p), k});
+      }
+    }
+    ++incremental_updates_;
+  } else {
+    parts_.assign(snapshot.parts.size(), PartMap{});
+    texel_count_ = 0;
+    poses_.clear();
+    bounds_.clear();
+    part_materials_.clear();
+    for (std::size_t p = 0; p < snapshot.parts.size(); ++p) {
+      const int count = LayOut(static_cast<int>(p), snapshot, scene);
+      texel_count_ += count;
+      for (int k = 0; k < count; ++k) work.push_back({static_cast<int>(p), k});
+      poses_.push_back(snapshot.parts[p].world_from_part);
+      bounds_.push_back(BoundingSphere(snapshot.parts[p]));
+      part_materials_.push_back(snapshot.parts[p].material);
+    }
+    lights_ = snapshot.lights;
+    materials_ = snapshot.materials.get();
+    textures_ = snapshot.textures.get();
+  }
+  FillTexels(snapshot, scene, textures, work);
   built_ = true;
   ++builds_;
+  last_update_texels_ = static_cast<int64_t>(work.size());
   build_seconds_ = stopwatch.ElapsedSeconds();
   build_rays_ = scene.rays_traced() - rays_before;
   return true;
+}
+
+Eigen::Vector3f LightingCache::TexelIrradiance(int part, int texel) const {
+  return parts_[part].texels[texel];
+}
+
+int LightingCache::part_texel_count(int part) const {
+  return part >= 0 && part < static_cast<int>(parts_.size()) ? static_cast<int>(parts_[part].texels.size()) : 0;
 }
 
 bool LightingCache::Lookup(const SurfaceHit& hit, int texels[4], float weights[4]) const {

@@ -37,6 +37,13 @@ struct LightingOptions {
   int roulette_after = 3;         // bounces before Russian roulette starts
   uint64_t seed = 1;              // light-map sampling (independent of the camera seed)
   int threads = 0;                // 0 = one per hardware thread
+  // When only part poses changed since the last build, recompute only the texels whose irradiance can
+  // change (see LightingCache::Update); false rebuilds every texel.
+  bool incremental_updates = true;
+  // An incremental update recomputes a static texel when a moved part's bounding sphere (before or
+  // after the move) covers more than this fraction of the texel's cosine-weighted hemisphere, so that
+  // the indirect light it keeps differs from a full rebuild's by less than the sampling noise.
+  double update_view_fraction = 0.01;
 
   // kInvalidArgument naming the field: "LightingOptions.texel_size = 0 must be positive".
   Status Validate() const;
@@ -50,6 +57,16 @@ class LightingCache {
   // Rebuilds the light maps when snapshot.lighting_key, the parts' meshes or the options differ from
   // the last build; `scene` must already hold `snapshot`. Returns true when it rebuilt. Precondition:
   // options valid.
+  //
+  // When only part poses changed (the same meshes, materials, textures, lights and options, and
+  // options.incremental_updates), the update is incremental: the moved parts get new grids and all their
+  // texels are recomputed, and a static texel is recomputed when one of its shadow rays to a light (a
+  // segment to a sphere holding the light) may pass through a moved part's bounding sphere before or
+  // after the move, or when such a sphere lies in front of it and covers more than
+  // options.update_view_fraction of its cosine-weighted hemisphere. Every recomputed texel draws from
+  // the same stream as in a full build, so it equals a full rebuild's value exactly; the others keep
+  // values that differ from a rebuild's only by light that reaches them over two or more bounces via
+  // the moved parts, or via parts that fill a small part of their view (below the sampling noise).
   bool Update(const model::SceneSnapshot& snapshot, const EmbreeScene& scene, const LinearTextures& textures,
               const LightingOptions& options);
 
@@ -70,6 +87,14 @@ class LightingCache {
   double build_seconds() const { return build_seconds_; }
   int64_t build_rays() const { return build_rays_; }
   int64_t builds() const { return builds_; }
+  // Incremental updates since construction (counted in builds() too).
+  int64_t incremental_updates() const { return incremental_updates_; }
+  // Texels computed by the last update (texel_count() for a full build).
+  int64_t last_update_texels() const { return last_update_texels_; }
+  // The stored irradiance [W/m^2] of texel `texel` of part `part` (for tests: 0 <= texel <
+  // part_texel_count(part)), and a part's number of texels (0 for an index out of range).
+  Eigen::Vector3f TexelIrradiance(int part, int texel) const;
+  int part_texel_count(int part) const;
 
  private:
   struct TriangleMap {
@@ -83,8 +108,26 @@ class LightingCache {
     std::vector<Eigen::Vector3f> texels;
     std::vector<float> visibility;  // light_count per texel
   };
+  struct Sphere {
+    Eigen::Vector3d centre;
+    double radius;
+  };
+  struct TexelRef {
+    int part, texel;
+  };
   // The four texels and weights of a bilinear lookup; false when the hit has no map.
   bool Lookup(const SurfaceHit& hit, int texels[4], float weights[4]) const;
+  // Lays out part p's grids (zeroed texels) for its pose in `scene`; returns its texel count.
+  int LayOut(int p, const model::SceneSnapshot& snapshot, const EmbreeScene& scene);
+  // The triangle of `map` that holds texel `texel`.
+  static int TriangleOf(const PartMap& map, int texel);
+  // The surface point at the centre of texel `texel` (of triangle `triangle`) of part `part`.
+  SurfaceHit TexelSurface(const EmbreeScene& scene, int part, int triangle, int texel) const;
+  // Computes the listed texels (in parallel; each from its own stream).
+  void FillTexels(const model::SceneSnapshot& snapshot, const EmbreeScene& scene, const LinearTextures& textures,
+                  const std::vector<TexelRef>& texels);
+  // A sphere holding the part's vertices in the world.
+  static Sphere BoundingSphere(const model::PosedPart& part);
   int light_count_ = 0;
 
   bool built_ = false;
@@ -95,6 +138,15 @@ class LightingCache {
   double build_seconds_ = 0.0;
   int64_t build_rays_ = 0;
   int64_t builds_ = 0;
+  int64_t incremental_updates_ = 0;
+  int64_t last_update_texels_ = 0;
+  // What the light maps were computed for (to tell whether an incremental update is possible).
+  std::vector<Rigid3> poses_;
+  std::vector<Sphere> bounds_;
+  std::vector<int> part_materials_;
+  std::vector<model::PosedLight> lights_;
+  const void* materials_ = nullptr;
+  const void* textures_ = nullptr;
 };
 
 // The outgoing radiance carried back along a path from `origin` in `direction` (unit): the radiance

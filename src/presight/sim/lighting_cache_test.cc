@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "presight/model/mesh.h"
@@ -182,6 +183,156 @@ TEST(Radiometry, TexturesAreDecodedFromSrgb) {
   EXPECT_NEAR(l[2], SrgbToLinear(200 / 255.0f) * e / kPi, 1e-3);
 }
 
+// A 6 m floor with two boxes under an area light; the first box moves by `shift` along x.
+model::SceneSnapshot TwoBoxes(double shift, uint64_t key) {
+  SnapshotBuilder b;
+  const int grey = b.AddMaterial(Eigen::Vector3f::Constant(0.6f));
+  const int red = b.AddMaterial(Eigen::Vector3f(0.7f, 0.2f, 0.1f));
+  b.AddPart(Share(model::MakePlane(6.0, 6.0)), grey, Rigid3(), 1, 1, "floor");
+  b.AddPart(Share(model::MakeBox(Eigen::Vector3d(0.3, 0.3, 0.3))), red, Rigid3::Translation({-1.5 + shift, 0.0, 0.15}),
+            2, 2, "moving box");
+  b.AddPart(Share(model::MakeBox(Eigen::Vector3d(0.3, 0.3, 0.3))), grey, Rigid3::Translation({2.2, 2.2, 0.15}), 3, 3,
+            "still box");
+  b.AddAreaLight(Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX())), {-1.0, 0.3, 2.0}),
+                 {0.5, 0.5}, Eigen::Vector3f::Constant(30.0f));
+  return b.Build(key);
+}
+
+TEST(LightingCacheUpdate, AnIncrementalUpdateEqualsAFullRebuildWithinNoise) {
+  LightingOptions options;
+  options.texel_size = 0.2;
+  options.direct_samples = 4;
+  options.indirect_samples = 6;
+  options.max_bounces = 3;
+  options.threads = 2;
+  const model::SceneSnapshot before = TwoBoxes(0.0, 1);
+  model::SceneSnapshot after = before;  // the same meshes and materials; only the box's pose changes
+  after.parts[1].world_from_part = TwoBoxes(0.4, 2).parts[1].world_from_part;
+  after.lighting_key = 2;
+  const LinearTextures textures;
+
+  EmbreeScene scene;
+  scene.Update(before);
+  LightingCache incremental;
+  ASSERT_TRUE(incremental.Update(before, scene, textures, options));
+  scene.Update(after);
+  ASSERT_TRUE(incremental.Update(after, scene, textures, options));
+  EXPECT_EQ(incremental.incremental_updates(), 1);
+
+  EmbreeScene fresh_scene;
+  fresh_scene.Update(after);
+  LightingCache full;
+  ASSERT_TRUE(full.Update(after, fresh_scene, textures, options));
+  EXPECT_EQ(full.incremental_updates(), 0);
+  ASSERT_EQ(incremental.texel_count(), full.texel_count());
+  // The far parts of the floor and the far box are out of reach of the move.
+  EXPECT_LT(incremental.last_update_texels(), full.texel_count() * 2 / 3);
+  EXPECT_GT(incremental.last_update_texels(), incremental.part_texel_count(1));
+
+  // The moved box's texels, the old and new shadows and the floor around the box are recomputed exactly;
+  // elsewhere only light over several bounces via the box can differ.
+  int exact = 0, compared = 0;
+  double worst = 0.0, sum_difference = 0.0, sum_value = 0.0;
+  for (int p = 0; p < 3; ++p) {
+    ASSERT_EQ(incremental.part_texel_count(p), full.part_texel_count(p));
+    for (int k = 0; k < full.part_texel_count(p); ++k) {
+      const Eigen::Vector3f a = incremental.TexelIrradiance(p, k), b = full.TexelIrradiance(p, k);
+      exact += a == b ? 1 : 0;
+      ++compared;
+      const double difference = (a - b).norm();
+      worst = std::max(worst, difference / (b.norm() + 1.0));
+      sum_difference += difference;
+      sum_value += b.norm();
+    }
+  }
+  // A kept texel may differ where one of its few paths reached the box: within the sampling noise of
+  // a 6-path estimate, and rarely.
+  EXPECT_GE(exact, incremental.last_update_texels());
+  EXPECT_GE(exact, compared * 98 / 100);
+  EXPECT_LT(worst, 0.25) << "a texel kept an irradiance that a rebuild changes";
+  EXPECT_LT(sum_difference / sum_value, 0.002);
+  // Without the incremental update the old shadow would stay: the box's move changes the floor a lot.
+  LightingCache stale;
+  EmbreeScene before_scene;
+  before_scene.Update(before);
+  ASSERT_TRUE(stale.Update(before, before_scene, textures, options));
+  double stale_worst = 0.0;
+  for (int k = 0; k < full.part_texel_count(0); ++k) {
+    const Eigen::Vector3f a = stale.TexelIrradiance(0, k), b = full.TexelIrradiance(0, k);
+    stale_worst = std::max(stale_worst, static_cast<double>((a - b).norm() / (b.norm() + 1.0)));
+  }
+  EXPECT_GT(stale_worst, 1.0);
+  std::printf(
+      "incremental update: %lld of %lld texels recomputed, %d of %d equal to a rebuild, worst %.4f, mean %.5f "
+      "(without the update: worst %.3f)\n",
+      static_cast<long long>(incremental.last_update_texels()), static_cast<long long>(full.texel_count()), exact,
+      compared, worst, sum_difference / sum_value, stale_worst);
+}
+
+TEST(LightingCacheUpdate, WithDirectLightOnlyAnIncrementalUpdateIsExact) {
+  // No indirect light and no view test: only shadow rays decide, and the conservative shadow test must
+  // find every texel whose shadow rays the move can change.
+  LightingOptions options;
+  options.texel_size = 0.1;
+  options.direct_samples = 9;
+  options.indirect_samples = 0;
+  options.update_view_fraction = 1e9;
+  options.threads = 2;
+  const model::SceneSnapshot before = TwoBoxes(0.0, 1);
+  model::SceneSnapshot after = before;
+  after.parts[1].world_from_part = TwoBoxes(0.4, 2).parts[1].world_from_part;
+  after.lighting_key = 2;
+  const LinearTextures textures;
+  EmbreeScene scene;
+  scene.Update(before);
+  LightingCache incremental;
+  ASSERT_TRUE(incremental.Update(before, scene, textures, options));
+  scene.Update(after);
+  ASSERT_TRUE(incremental.Update(after, scene, textures, options));
+  EXPECT_EQ(incremental.incremental_updates(), 1);
+  EmbreeScene fresh_scene;
+  fresh_scene.Update(after);
+  LightingCache full;
+  ASSERT_TRUE(full.Update(after, fresh_scene, textures, options));
+  EXPECT_LT(incremental.last_update_texels(), full.texel_count() / 5);
+  int differing = 0;
+  for (int p = 0; p < 3; ++p) {
+    ASSERT_EQ(incremental.part_texel_count(p), full.part_texel_count(p));
+    for (int k = 0; k < full.part_texel_count(p); ++k) {
+      differing += incremental.TexelIrradiance(p, k) == full.TexelIrradiance(p, k) ? 0 : 1;
+    }
+  }
+  EXPECT_EQ(differing, 0);
+}
+
+TEST(LightingCacheUpdate, ChangedLightsOrOptionsRebuildEverything) {
+  LightingOptions options;
+  options.texel_size = 0.3;
+  options.direct_samples = 1;
+  options.indirect_samples = 0;
+  const model::SceneSnapshot before = TwoBoxes(0.0, 1);
+  model::SceneSnapshot lamp_off = before;
+  lamp_off.lights[0].light.on = false;
+  lamp_off.lighting_key = 2;
+  const LinearTextures textures;
+  EmbreeScene scene;
+  scene.Update(before);
+  LightingCache cache;
+  ASSERT_TRUE(cache.Update(before, scene, textures, options));
+  ASSERT_TRUE(cache.Update(lamp_off, scene, textures, options));
+  EXPECT_EQ(cache.incremental_updates(), 0);
+  EXPECT_EQ(cache.last_update_texels(), cache.texel_count());
+  // A move with incremental updates turned off is a full build too.
+  model::SceneSnapshot moved = lamp_off;
+  moved.parts[1].world_from_part = TwoBoxes(0.4, 3).parts[1].world_from_part;
+  moved.lighting_key = 3;
+  options.incremental_updates = false;
+  scene.Update(moved);
+  ASSERT_TRUE(cache.Update(moved, scene, textures, options));
+  EXPECT_EQ(cache.incremental_updates(), 0);
+  EXPECT_EQ(cache.last_update_texels(), cache.texel_count());
+}
+
 TEST(LightingOptions, ValidateNamesTheField) {
   LightingOptions options;
   EXPECT_TRUE(options.Validate().ok());
@@ -189,6 +340,11 @@ TEST(LightingOptions, ValidateNamesTheField) {
   const Status status = options.Validate();
   ASSERT_FALSE(status.ok());
   EXPECT_EQ(status.error().message(), "LightingOptions.texel_size = 0 must be positive");
+  LightingOptions fraction;
+  fraction.update_view_fraction = -0.5;
+  const Status negative = fraction.Validate();
+  ASSERT_FALSE(negative.ok());
+  EXPECT_EQ(negative.error().message(), "LightingOptions.update_view_fraction = -0.5 must be >= 0");
 }
 
 }  // namespace
