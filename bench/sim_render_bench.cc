@@ -4,7 +4,8 @@
 // Prints the cache build time, the median and p90 of the stereo pair over the frames, and Mrays/s, for
 // primary rays traced in packets (the default) and one at a time (the reference path), alternating pair
 // by pair in this process, and the speed-up; `paths` = packets or single times only that one (for
-// profiling).
+// profiling). Then the arm moves and the light maps update incrementally: the texels recomputed and the
+// time against the full build.
 //
 //   sim_render_bench [frames=20] [texel_size=0.04] [indirect_samples=12] [threads=0] [paths=both]
 #include <algorithm>
@@ -144,5 +145,33 @@ int main(int argc, char** argv) {
   if (run[0] && run[1]) {
     std::printf("speed-up of packets over one ray at a time (medians): %.2fx\n", medians[1] / medians[0]);
   }
+
+  // The arm moves (elbow by 0.1 rad): the light maps update incrementally, against the full build above.
+  presight::model::SceneState moved_state = scene->InitialState();
+  moved_state.robot_q[2] += 0.1;
+  auto moved = scene->Snapshot(moved_state);
+  if (!moved.ok()) {
+    std::fprintf(stderr, "sim_render_bench: %s\n", moved.error().message().c_str());
+    return 1;
+  }
+  presight::Stopwatch update;
+  if (const presight::Status s = renderer.Prepare(*moved); !s.ok()) {
+    std::fprintf(stderr, "sim_render_bench: %s\n", s.error().message().c_str());
+    return 1;
+  }
+  const double update_s = update.ElapsedSeconds();
+  int moved_parts = 0;
+  for (std::size_t p = 0; p < moved->parts.size(); ++p) {
+    const presight::Rigid3& a = moved->parts[p].world_from_part;
+    const presight::Rigid3& b = snapshot->parts[p].world_from_part;
+    moved_parts += a.translation() == b.translation() && a.rotation().coeffs() == b.rotation().coeffs() ? 0 : 1;
+  }
+  std::printf(
+      "arm moved (elbow +0.1 rad, %d parts moved): %s light-map update of %lld of %lld texels in %.2f s "
+      "(%.1f Mrays), %.1fx faster than the full build\n",
+      moved_parts, renderer.lighting().incremental_updates() > 0 ? "incremental" : "full",
+      static_cast<long long>(renderer.lighting().last_update_texels()),
+      static_cast<long long>(renderer.lighting().texel_count()), update_s, renderer.lighting().build_rays() * 1e-6,
+      build_s / update_s);
   return 0;
 }
