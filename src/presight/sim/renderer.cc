@@ -400,25 +400,33 @@ Result<CameraFrame> Renderer::RenderCamera(const model::SceneSnapshot& snapshot,
     const double s = static_cast<double>(i) / kTable;
     encoding[i] = static_cast<float>(std::pow(kTableMax * s * s, inverse_gamma) * 255.0);
   }
+  const float* curve = encoding.data();
+  const double exposure = effects.exposure, noise_sigma = effects.noise_sigma;
+  const uint64_t seed = options_.seed;
   ParallelFor(tiles, options_.threads, [&](int tile) {
     for (int y = tile * kTileRows; y < std::min(height, (tile + 1) * kTileRows); ++y) {
+      const cv::Vec3f* radiance_row = frame.radiance.Row<cv::Vec3f>(y);
+      const float* laser_row = frame.laser_radiance.Row<float>(y);
+      uint8_t* out = narrow ? frame.image.Row<uint8_t>(y) : frame.image.Row<cv::Vec3b>(y)->val;
       for (int x = 0; x < width; ++x) {
         const uint64_t pixel = static_cast<uint64_t>(y) * width + x;
-        SampleStream random(options_.seed, kDomainNoise ^ camera_hash, pixel, 0);
+        SampleStream random(seed, kDomainNoise ^ camera_hash, pixel, 0);
         auto encode = [&](double value) {
-          const double t = std::sqrt(std::clamp(effects.exposure * value, 0.0, kTableMax) / kTableMax) * kTable;
+          const double t = std::sqrt(std::clamp(exposure * value, 0.0, kTableMax) / kTableMax) * kTable;
           const int i = static_cast<int>(t);
-          double v = encoding[i] + (t - i) * (encoding[i + 1] - encoding[i]);
-          if (add_noise) v += effects.noise_sigma * random.GaussianFloat();
+          double v = curve[i] + (t - i) * (curve[i + 1] - curve[i]);
+          if (add_noise) v += noise_sigma * random.GaussianFloat();
           // Rounded half away from zero, saturated (std::lround's rounding, without the call).
           return static_cast<uint8_t>(v <= 0.0 ? 0 : v >= 255.0 ? 255 : static_cast<int>(v + 0.5));
         };
-        const cv::Vec3f& l = frame.radiance.At<cv::Vec3f>(x, y);
-        const float laser = frame.laser_radiance.At<float>(x, y);
+        const cv::Vec3f& l = radiance_row[x];
+        const float laser = laser_row[x];
         if (narrow) {
-          frame.image.At<uint8_t>(x, y) = encode(kNarrowBandAmbientTransmission * l[0] + laser);
+          out[x] = encode(kNarrowBandAmbientTransmission * l[0] + laser);
         } else {
-          frame.image.At<cv::Vec3b>(x, y) = cv::Vec3b(encode(l[0] + laser), encode(l[1]), encode(l[2]));
+          out[3 * x] = encode(l[0] + laser);
+          out[3 * x + 1] = encode(l[1]);
+          out[3 * x + 2] = encode(l[2]);
         }
       }
     }
