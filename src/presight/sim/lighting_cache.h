@@ -13,7 +13,8 @@
 // their local albedo at render time, the path tracer uses the albedo at each hit). Lookups interpolate
 // bilinearly within a triangle's grid.
 //
-// Builds are deterministic: texel k of part p draws from SampleStream(seed, kDomainTexel, p, k).
+// Builds are deterministic: texel k of part p draws from SampleStream(seed, kDomainTexel, p, k). When
+// only part poses change, Update recomputes only the texels the move can change (see Update).
 #pragma once
 
 #include <Eigen/Core>

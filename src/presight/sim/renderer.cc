@@ -117,7 +117,7 @@ const Renderer::RayTable& Renderer::RaysFor(const std::string& name, const Camer
 cv::Mat Renderer::Buffer(int rows, int cols, int type) {
   // A pooled matrix that nobody else references any more (its frame was dropped) is reused: its pages
   // are already mapped, where a new 1-4 MB matrix would fault in every page again.
-  constexpr std::size_t kMaxPooled = 32;
+  constexpr std::size_t kMaxPooled = 24;  // three frames' images
   for (cv::Mat& pooled : buffer_pool_) {
     if (pooled.rows == rows && pooled.cols == cols && pooled.type() == type && pooled.u != nullptr &&
         pooled.u->refcount == 1) {

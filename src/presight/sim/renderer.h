@@ -9,7 +9,8 @@
 // takes each light at its centre with its unshadowed irradiance E_l and the light's visibility V_l
 // from the cache (so a frame casts no shadow rays); and the laser term (laser_stripe.h) for every laser that is on.
 // With samples_per_pixel > 1 the pixel averages stratified jittered samples; ground truth always comes from the ray
-// through the pixel centre.
+// through the pixel centre. Centre rays are traced in packets of 4 x 4 pixels over 16 x 16 pixel tiles
+// (RenderOptions::packets; false traces them one at a time, with the same result).
 //
 // Camera values (model::CameraEffects): v = exposure * L, gamma-encoded v^(1/gamma), scaled to 8 bits,
 // plus Gaussian noise of noise_sigma grey levels (seeded per pixel), rounded and saturated. In
@@ -131,7 +132,8 @@ class Renderer {
   LightingCache lighting_;
   LinearTextures textures_;
   std::map<std::string, RayTable> ray_tables_;
-  // Image matrices of earlier frames; one whose only reference is this pool is free for a new frame.
+  // Image matrices of earlier frames (at most 24, three frames' worth); one whose only reference is this
+  // pool is free for a new frame.
   std::vector<cv::Mat> buffer_pool_;
 };
 
