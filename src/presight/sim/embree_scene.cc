@@ -24,6 +24,7 @@ struct PartEntry {
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> world_positions;  // the mesh's vertices in the world frame, for the pose
+  std::vector<Eigen::Vector3d> world_normals;    // each triangle's unit normal from its winding, world frame
 };
 
 // Places the part's vertices in the world (once per pose, so hit refinement only reads them).
@@ -32,6 +33,15 @@ void PlaceVertices(PartEntry& part) {
   part.world_positions.resize(positions.size());
   for (std::size_t i = 0; i < positions.size(); ++i) {
     part.world_positions[i] = part.rotation * positions[i].cast<double>() + part.translation;
+  }
+  const std::vector<Eigen::Vector3i>& triangles = part.mesh->triangles;
+  part.world_normals.resize(triangles.size());
+  for (std::size_t t = 0; t < triangles.size(); ++t) {
+    const Eigen::Vector3d& v0 = part.world_positions[triangles[t][0]];
+    const Eigen::Vector3d ng =
+        (part.world_positions[triangles[t][1]] - v0).cross(part.world_positions[triangles[t][2]] - v0);
+    const double ng_norm = ng.norm();
+    part.world_normals[t] = ng_norm > 0.0 ? Eigen::Vector3d(ng / ng_norm) : Eigen::Vector3d::UnitZ();
   }
 }
 
@@ -153,7 +163,7 @@ void EmbreeScene::Update(const model::SceneSnapshot& snapshot) {
                            part.world_from_part,
                            part.world_from_part.RotationMatrix(),
                            part.world_from_part.translation(),
-                           {}};
+                           {}, {}};
     PlaceVertices(m.parts[i]);
   }
   for (auto it = m.meshes.begin(); it != m.meshes.end();) {
@@ -186,9 +196,7 @@ SurfaceHit EmbreeScene::SurfaceAt(int part_index, int triangle, double b1, doubl
   hit.b1 = b1;
   hit.b2 = b2;
   hit.point_in_world = b0 * v[0] + b1 * v[1] + b2 * v[2];
-  Eigen::Vector3d ng = (v[1] - v[0]).cross(v[2] - v[0]);
-  const double ng_norm = ng.norm();
-  hit.geometric_normal_in_world = ng_norm > 0.0 ? Eigen::Vector3d(ng / ng_norm) : Eigen::Vector3d::UnitZ();
+  hit.geometric_normal_in_world = part.world_normals[triangle];
   const Eigen::Vector3d ns = b0 * mesh.normals[tri[0]].cast<double>() + b1 * mesh.normals[tri[1]].cast<double>() +
                              b2 * mesh.normals[tri[2]].cast<double>();
   const double ns_norm = ns.norm();
