@@ -108,12 +108,24 @@ bool SameLight(const model::PosedLight& a, const model::PosedLight& b) {
          SamePose(a.world_from_light, b.world_from_light);
 }
 
-// The smallest distance from `c` to the segment from `p` to `q`.
-double SegmentDistance(const Eigen::Vector3d& c, const Eigen::Vector3d& p, const Eigen::Vector3d& q) {
-  const Eigen::Vector3d d = q - p;
-  const double length2 = d.squaredNorm();
-  const double t = length2 > 0.0 ? std::clamp((c - p).dot(d) / length2, 0.0, 1.0) : 0.0;
-  return (p + t * d - c).norm();
+// The distance from `c` to the convex hull of the point `p` and the ball of radius `r` about `q` (the
+// region that the shadow rays from p to a light inside that ball sweep); 0 inside.
+double ShadowConeDistance(const Eigen::Vector3d& c, const Eigen::Vector3d& p, const Eigen::Vector3d& q, double r) {
+  const Eigen::Vector3d axis = q - p;
+  const double length = axis.norm();
+  const double to_ball = (c - q).norm() - r;
+  if (length <= r) return std::max(0.0, std::min(to_ball, (c - p).norm()));
+  const Eigen::Vector3d u = axis / length;
+  // In the plane of the axis and c: x along the axis, y away from it.
+  const double x = (c - p).dot(u);
+  const double y = (c - p - x * u).norm();
+  const double sin_a = r / length, cos_a = std::sqrt(1.0 - sin_a * sin_a);
+  const double along = x * cos_a + y * sin_a;   // along the cone's side from the apex
+  const double across = y * cos_a - x * sin_a;  // out of the side (negative inside)
+  const double side = length * cos_a;           // the side's length to where it touches the ball
+  if (along < 0.0) return (c - p).norm();
+  if (along > side) return std::max(0.0, to_ball);
+  return std::max(0.0, across);
 }
 
 }  // namespace
@@ -128,8 +140,15 @@ LightingCache::Sphere LightingCache::BoundingSphere(const model::PosedPart& part
     lo = lo.cwiseMin(w);
     hi = hi.cwiseMax(w);
   }
-  if (part.mesh->positions.empty()) return {t, 0.0};
-  return {0.5 * (lo + hi), 0.5 * (hi - lo).norm()};
+  if (part.mesh->positions.empty()) return {t, 0.0, 0.0};
+  double area = 0.0;
+  for (const Eigen::Vector3i& tri : part.mesh->triangles) {
+    const Eigen::Vector3d a = part.mesh->positions[tri[0]].cast<double>();
+    area +=
+        0.5 *
+        (part.mesh->positions[tri[1]].cast<double>() - a).cross(part.mesh->positions[tri[2]].cast<double>() - a).norm();
+  }
+  return {0.5 * (lo + hi), 0.5 * (hi - lo).norm(), area};
 }
 
 int LightingCache::LayOut(int p, const model::SceneSnapshot& snapshot, const EmbreeScene& scene) {
@@ -248,7 +267,7 @@ bool LightingCache::Update(const model::SceneSnapshot& snapshot, const EmbreeSce
     for (const model::PosedLight& light : snapshot.lights) {
       if (!light.light.on) continue;
       const double radius = light.light.kind == model::Light::Kind::kArea ? 0.5 * light.light.size.norm() : 0.0;
-      lights.push_back({light.world_from_light.translation(), radius});
+      lights.push_back({light.world_from_light.translation(), radius, 0.0});
     }
     std::vector<uint8_t> is_moved(parts_.size(), 0);
     texel_count_ = 0;
@@ -279,10 +298,14 @@ bool LightingCache::Update(const model::SceneSnapshot& snapshot, const EmbreeSce
             if (d <= b.radius) {
               affected = true;
             } else if (normal.dot(to_centre) > -b.radius - 1e-3) {
-              // In front: the bounds' share of the cosine-weighted hemisphere is at most (r / d)^2.
-              affected = b.radius * b.radius > fraction * d * d;
+              // In front: the part's share of the cosine-weighted hemisphere is at most its projected
+              // solid angle over pi, bounded by the sphere's, (r / d)^2, and by its area seen from the
+              // sphere's nearest point, area / (pi (d - r)^2), whichever is smaller (long thin links).
+              const double gap = d - b.radius;
+              const double share = std::min(b.radius * b.radius / (d * d), b.area / (kPi * gap * gap));
+              affected = share > fraction;
               for (std::size_t l = 0; !affected && l < lights.size(); ++l) {
-                affected = SegmentDistance(b.centre, point, lights[l].centre) <= b.radius + lights[l].radius;
+                affected = ShadowConeDistance(b.centre, point, lights[l].centre, lights[l].radius) <= b.radius;
               }
             }
             if (affected) break;

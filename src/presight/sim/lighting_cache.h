@@ -41,9 +41,10 @@ struct LightingOptions {
   // When only part poses changed since the last build, recompute only the texels whose irradiance can
   // change (see LightingCache::Update); false rebuilds every texel.
   bool incremental_updates = true;
-  // An incremental update recomputes a static texel when a moved part's bounding sphere (before or
-  // after the move) covers more than this fraction of the texel's cosine-weighted hemisphere, so that
-  // the indirect light it keeps differs from a full rebuild's by less than the sampling noise.
+  // An incremental update recomputes a static texel when a moved part (before or after the move,
+  // bounded by its sphere and its surface area) may cover more than this fraction of the texel's
+  // cosine-weighted hemisphere, so that the indirect light it keeps differs from a full rebuild's by
+  // less than the sampling noise.
   double update_view_fraction = 0.01;
 
   // kInvalidArgument naming the field: "LightingOptions.texel_size = 0 must be positive".
@@ -61,10 +62,11 @@ class LightingCache {
   //
   // When only part poses changed (the same meshes, materials, textures, lights and options, and
   // options.incremental_updates), the update is incremental: the moved parts get new grids and all their
-  // texels are recomputed, and a static texel is recomputed when one of its shadow rays to a light (a
-  // segment to a sphere holding the light) may pass through a moved part's bounding sphere before or
-  // after the move, or when such a sphere lies in front of it and covers more than
-  // options.update_view_fraction of its cosine-weighted hemisphere. Every recomputed texel draws from
+  // texels are recomputed, and a static texel is recomputed when one of its shadow rays to a light (in
+  // the cone from the texel to a ball holding the light) may pass through a moved part's bounding
+  // sphere before or after the move, or when such a sphere lies in front of it and the part may cover
+  // more than options.update_view_fraction of its cosine-weighted hemisphere (the smaller of
+  // (r / d)^2 and area / (pi (d - r)^2)). Every recomputed texel draws from
   // the same stream as in a full build, so it equals a full rebuild's value exactly; the others keep
   // values that differ from a rebuild's only by light that reaches them over two or more bounces via
   // the moved parts, or via parts that fill a small part of their view (below the sampling noise).
@@ -112,6 +114,7 @@ class LightingCache {
   struct Sphere {
     Eigen::Vector3d centre;
     double radius;
+    double area = 0.0;  // [m^2] surface area of what the sphere holds (its projected area is at most this)
   };
   struct TexelRef {
     int part, texel;
@@ -127,7 +130,7 @@ class LightingCache {
   // Computes the listed texels (in parallel; each from its own stream).
   void FillTexels(const model::SceneSnapshot& snapshot, const EmbreeScene& scene, const LinearTextures& textures,
                   const std::vector<TexelRef>& texels);
-  // A sphere holding the part's vertices in the world.
+  // A sphere holding the part's vertices in the world, with the part's surface area.
   static Sphere BoundingSphere(const model::PosedPart& part);
   int light_count_ = 0;
 

@@ -183,8 +183,9 @@ TEST(Radiometry, TexturesAreDecodedFromSrgb) {
   EXPECT_NEAR(l[2], SrgbToLinear(200 / 255.0f) * e / kPi, 1e-3);
 }
 
-// A 6 m floor with two boxes under an area light; the first box moves by `shift` along x.
-model::SceneSnapshot TwoBoxes(double shift, uint64_t key) {
+// A 6 m floor with two boxes under a square area light of side `lamp`; the first box moves by `shift`
+// along x.
+model::SceneSnapshot TwoBoxes(double shift, uint64_t key, double lamp = 0.5) {
   SnapshotBuilder b;
   const int grey = b.AddMaterial(Eigen::Vector3f::Constant(0.6f));
   const int red = b.AddMaterial(Eigen::Vector3f(0.7f, 0.2f, 0.1f));
@@ -194,7 +195,7 @@ model::SceneSnapshot TwoBoxes(double shift, uint64_t key) {
   b.AddPart(Share(model::MakeBox(Eigen::Vector3d(0.3, 0.3, 0.3))), grey, Rigid3::Translation({2.2, 2.2, 0.15}), 3, 3,
             "still box");
   b.AddAreaLight(Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX())), {-1.0, 0.3, 2.0}),
-                 {0.5, 0.5}, Eigen::Vector3f::Constant(30.0f));
+                 {lamp, lamp}, Eigen::Vector3f::Constant(30.0f));
   return b.Build(key);
 }
 
@@ -278,9 +279,10 @@ TEST(LightingCacheUpdate, WithDirectLightOnlyAnIncrementalUpdateIsExact) {
   options.indirect_samples = 0;
   options.update_view_fraction = 1e9;
   options.threads = 2;
-  const model::SceneSnapshot before = TwoBoxes(0.0, 1);
+  // A large lamp: wide penumbrae, so the test sees shadow rays to the lamp's edges.
+  const model::SceneSnapshot before = TwoBoxes(0.0, 1, 1.6);
   model::SceneSnapshot after = before;
-  after.parts[1].world_from_part = TwoBoxes(0.4, 2).parts[1].world_from_part;
+  after.parts[1].world_from_part = TwoBoxes(0.4, 2, 1.6).parts[1].world_from_part;
   after.lighting_key = 2;
   const LinearTextures textures;
   EmbreeScene scene;
