@@ -163,7 +163,8 @@ void EmbreeScene::Update(const model::SceneSnapshot& snapshot) {
                            part.world_from_part,
                            part.world_from_part.RotationMatrix(),
                            part.world_from_part.translation(),
-                           {}, {}};
+                           {},
+                           {}};
     PlaceVertices(m.parts[i]);
   }
   for (auto it = m.meshes.begin(); it != m.meshes.end();) {
