@@ -1,10 +1,10 @@
 # eval: closed-loop sessions of site, link and operator, comparison with the simulator's truth, metrics
 # and the HTML report. The only module that sees both the truth (sim) and the prediction (predict).
 presight_add_library(eval
-  SRCS html_report.cc charts.cc session.cc session_report.cc
-  HDRS html_report.h charts.h session.h session_report.h
-  DEPS presight::predict presight::image presight::util
-  PRIVATE_DEPS presight::sim presight::render presight::model presight::robot presight::transport
+  SRCS html_report.cc charts.cc session.cc session_report.cc session_script.cc
+  HDRS html_report.h charts.h session.h session_report.h session_script.h
+  DEPS presight::predict presight::image presight::util presight::sim presight::model presight::robot
+  PRIVATE_DEPS presight::render presight::transport
                nlohmann_json::nlohmann_json opencv_core)
 target_compile_definitions(presight_eval PRIVATE PRESIGHT_WEB_MODULES_DIR="${PROJECT_SOURCE_DIR}/web/node_modules")
 

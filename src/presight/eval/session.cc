@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "presight/eval/session_script.h"
 #include "presight/geometry/rotation.h"
 #include "presight/image/image_io.h"
 #include "presight/image/quality.h"
@@ -27,108 +28,6 @@
 
 namespace presight::eval {
 namespace {
-
-constexpr double kPi = std::numbers::pi;
-constexpr double kSamplePeriod = 0.01;  // [s] recorded joint states
-// The simulator's view-independent lighting (sim/lighting_cache.h) costs seconds to rebuild, and every
-// move of the arm changes it. While things move, the session refreshes it every kLightingRefresh
-// seconds of scene time (and at every task event and lamp change): the arm's own shading is always
-// current, only the soft shadows and interreflections it causes lag by at most this much. The real
-// images and the truth come from the same renderer, so they agree with each other.
-constexpr double kLightingRefresh = 1.0;
-
-sim::LightingOptions SessionLighting() {
-  sim::LightingOptions lighting;
-  lighting.texel_size = 0.08;
-  lighting.direct_samples = 4;
-  lighting.indirect_samples = 6;
-  return lighting;
-}
-
-// The lighting key of the session at scene time t (see kLightingRefresh).
-uint64_t SessionLightingKey(double t, const model::SceneState& state, std::size_t events_so_far) {
-  uint64_t key = 1469598103934665603ull;
-  auto mix = [&key](uint64_t v) { key = (key ^ v) * 1099511628211ull; };
-  mix(static_cast<uint64_t>(std::floor(t / kLightingRefresh)));
-  mix(events_so_far);
-  mix(state.marks.size());
-  for (const auto& [name, on] : state.lights_on) {
-    mix(std::hash<std::string>{}(name));
-    mix(on ? 1 : 2);
-  }
-  return key;
-}
-
-struct RobotRun {
-  std::vector<std::pair<double, robot::JointVector>> reference;  // what the operator commanded
-  std::vector<std::pair<double, robot::JointVector>> truth;      // what the arm did
-  std::vector<robot::TaskEvent> events;
-};
-
-// The site's arm: still for `preroll` seconds, then the first disassembly step, then still until `until`.
-Result<RobotRun> RunRobot(const model::Scene& scene, double preroll, double until) {
-  const model::SceneState initial = scene.InitialState();
-  PRESIGHT_ASSIGN_OR_RETURN(const Rigid3 world_from_base, scene.WorldFrom("robot.base", initial));
-  robot::Puma560 puma(scene.robot.parameters);
-  puma.set_world_from_base(world_from_base);
-
-  RobotRun run;
-  robot::SimulatedArmOptions options = robot::SimulatedArmOptions::ForRobot(puma);
-  double next_sample = 0.0;
-  options.simulation.observer = [&](SiteTime time, const robot::JointVector& reference,
-                                    const robot::JointVector& truth) {
-    const double t = Seconds(time);
-    if (t + 1e-9 < next_sample) return;
-    run.reference.emplace_back(t, reference);
-    run.truth.emplace_back(t, truth);
-    next_sample = t + kSamplePeriod;
-  };
-  PRESIGHT_ASSIGN_OR_RETURN(auto arm, robot::SimulatedRobotArm::Create(puma, scene.robot.initial_q, options));
-  arm->Wait(FromSeconds(preroll));
-
-  PRESIGHT_ASSIGN_OR_RETURN(const robot::TaughtPositions vias, robot::DefaultDisassemblyVias(puma));
-  robot::DisassemblyOptions task_options;
-  task_options.moves.joint_speed = 0.9;
-  task_options.moves.line_speed = 0.6;
-  task_options.moves.acceleration = 0.9;
-  robot::DisassemblyTask::Callbacks callbacks;
-  callbacks.events = [&](const robot::TaskEvent& event) { run.events.push_back(event); };
-  PRESIGHT_ASSIGN_OR_RETURN(auto task, robot::DisassemblyTask::Create(*arm, vias, task_options, callbacks));
-  PRESIGHT_TRY(task->RunStep());
-  const double end = Seconds(arm->now());
-  if (end < until) arm->Wait(FromSeconds(until - end));
-  return run;
-}
-
-// The sensor head's scripted pan sweep [rad] around its initial value.
-double HeadPan(double initial, double t) {
-  return initial + DegToRad(4.0) * std::sin(2.0 * kPi * t / 12.0);
-}
-
-// The operator's head around the sensor head's left camera (camera frame: x right, y down, z forward).
-Rigid3 HeadOffset(double t, double scale) {
-  const Eigen::Vector3d shift(0.05 * std::sin(2.0 * kPi * t / 6.0), 0.025 * std::sin(2.0 * kPi * t / 4.3),
-                              0.04 * std::sin(2.0 * kPi * t / 7.0));
-  const double yaw = DegToRad(2.5) * std::sin(2.0 * kPi * t / 5.0);
-  const double pitch = DegToRad(1.5) * std::sin(2.0 * kPi * t / 6.5);
-  const Eigen::Quaterniond turn(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) *
-                                Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitX()));
-  return Rigid3(Eigen::Quaterniond::Identity().slerp(std::min(scale, 1.0), turn), scale * shift);
-}
-
-// The display camera: the source camera's view at the display's size (same field of view across,
-// centred crop or extension vertically), pinhole.
-CameraModel DisplayCamera(const CameraModel& camera, int width, int height) {
-  const double s = static_cast<double>(width) / camera.width;
-  CameraModel display;
-  display.width = width;
-  display.height = height;
-  display.fx = camera.fx * s;
-  display.fy = camera.fy * s;
-  display.cx = (camera.cx + 0.5) * s - 0.5;
-  display.cy = (camera.cy + 0.5) * s - 0.5 - (camera.height * s - height) / 2.0;
-  return display;
-}
 
 double Percentile(std::vector<double> values, double p) {
   if (values.empty()) return 0.0;
@@ -157,7 +56,7 @@ struct SiteImage {
   double time = 0.0;
   std::vector<uint8_t> jpeg;
   Rigid3 world_from_camera;
-  robot::JointVector joints = robot::JointVector::Zero();
+  std::optional<robot::JointVector> joints;
   std::optional<Image> decoded;
 };
 
@@ -222,7 +121,11 @@ Status SessionConfig::Validate() const {
   return OkStatus();
 }
 
-Result<SessionResult> RunSession(const SessionConfig& config, const SessionProgress& progress) {
+namespace {
+
+// RunSession, or with `replay` the evaluation of a recorded session.
+Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* replay,
+                               const SessionProgress& progress) {
   PRESIGHT_TRY(config.Validate());
   const Stopwatch wall;
   SessionResult result;
@@ -242,9 +145,19 @@ Result<SessionResult> RunSession(const SessionConfig& config, const SessionProgr
 
   // Site: the robot first, then the world over time.
   const double max_round_trip = *std::max_element(config.round_trips.begin(), config.round_trips.end());
-  const double preroll = max_round_trip + 2.0 / config.image_rate + 0.3;
+  const double preroll = replay != nullptr ? replay->preroll : SessionPreroll(max_round_trip, config.image_rate);
   const double end = preroll + config.duration;
-  PRESIGHT_ASSIGN_OR_RETURN(const RobotRun run, RunRobot(truth_scene, preroll, end + 0.1));
+  ProgramRun run;
+  if (replay != nullptr) {
+    if (replay->commanded.empty() || replay->measured.empty()) {
+      return Error(ErrorCode::kInvalidArgument, "replay: the recording has no commanded or no measured joint states");
+    }
+    run.reference = replay->commanded;
+    run.truth = replay->measured;
+    run.events = replay->events;
+  } else {
+    PRESIGHT_ASSIGN_OR_RETURN(run, RunDisassemblyProgram(truth_scene, preroll, end + 0.1));
+  }
   model::WorldTimeline truth_timeline(truth_scene);
   for (const auto& [t, q] : run.truth) PRESIGHT_TRY(truth_timeline.AddRobotState(t, q));
   for (const robot::TaskEvent& e : run.events) {
@@ -283,7 +196,7 @@ Result<SessionResult> RunSession(const SessionConfig& config, const SessionProgr
     link.jitter_s = config.jitter;
     link.bandwidth_bps = config.bandwidth_bps;
     link.seed = config.seed + i;
-    op.link = std::make_unique<transport::DelayLine<int>>(link);
+    if (replay == nullptr) op.link = std::make_unique<transport::DelayLine<int>>(link);
   }
 
   const CameraModel display_camera = DisplayCamera(left->model, config.display_width, config.display_height);
@@ -306,6 +219,7 @@ Result<SessionResult> RunSession(const SessionConfig& config, const SessionProgr
 
   std::vector<SiteImage> images;
   int next_image = 0;
+  std::size_t next_replayed = 0;  // replay: the next recorded image not yet usable
   const int frame_count = std::max(1, static_cast<int>(std::floor(config.duration * config.eval_rate + 1e-9)) + 1);
   std::vector<int> sample_indices;
   for (int k = 0; k < config.sample_frames; ++k) {
@@ -315,8 +229,21 @@ Result<SessionResult> RunSession(const SessionConfig& config, const SessionProgr
   for (int frame = 0; frame < frame_count; ++frame) {
     const double t_p = preroll + frame / config.eval_rate;
 
+    // Replay: the images that had arrived.
+    std::vector<int> replayed;
+    while (replay != nullptr && next_replayed < replay->images.size() &&
+           replay->images[next_replayed].usable_from <= t_p + 1e-9) {
+      const ReplayImage& recorded = replay->images[next_replayed++];
+      SiteImage image;
+      image.time = recorded.time;
+      image.jpeg = recorded.jpeg;
+      image.world_from_camera = recorded.world_from_camera;
+      image.joints = recorded.joints;
+      replayed.push_back(static_cast<int>(images.size()));
+      images.push_back(std::move(image));
+    }
     // The site sends every image taken up to now.
-    for (;;) {
+    for (; replay == nullptr;) {
       const double t_r = next_image / config.image_rate;
       if (t_r > t_p + 1e-9) break;
       PRESIGHT_ASSIGN_OR_RETURN(const model::SceneState state, truth_state(t_r));
@@ -341,9 +268,13 @@ Result<SessionResult> RunSession(const SessionConfig& config, const SessionProgr
 
     // Each operator takes what has arrived.
     for (Operator& op : operators) {
-      for (auto& [arrival, index] : op.link->Receive(t_p - op.round_trip / 2.0)) {
+      std::vector<int> arrived = replayed;
+      if (op.link != nullptr) {
+        for (const auto& [arrival, index] : op.link->Receive(t_p - op.round_trip / 2.0)) arrived.push_back(index);
+      }
+      for (const int index : arrived) {
         SiteImage& image = images[index];
-        if (index <= op.newest) continue;  // never go back to an older image
+        if (op.newest >= 0 && image.time <= images[op.newest].time) continue;  // never go back to an older image
         if (!image.decoded) {
           PRESIGHT_ASSIGN_OR_RETURN(Image decoded, DecodeJpeg(image.jpeg));
           image.decoded = std::move(decoded);
@@ -448,6 +379,11 @@ Result<SessionResult> RunSession(const SessionConfig& config, const SessionProgr
       mean.untextured_fraction /= n;
       op.result.mean[m] = mean;
     }
+    if (replay != nullptr && !replay->frame_ms.empty()) op.frame_ms = replay->frame_ms;
+    if (replay != nullptr) {
+      op.result.images_sent = std::max(replay->images_sent, op.result.images_received);
+      op.result.images_lost = op.result.images_sent - op.result.images_received;
+    }
     op.result.frame_ms_p50 = Percentile(op.frame_ms, 0.5);
     op.result.frame_ms_p99 = Percentile(op.frame_ms, 0.99);
     result.round_trips.push_back(std::move(op.result));
@@ -470,6 +406,19 @@ Result<SessionResult> RunSession(const SessionConfig& config, const SessionProgr
   }
   result.wall_seconds = wall.ElapsedSeconds();
   return result;
+}
+
+}  // namespace
+
+Result<SessionResult> RunSession(const SessionConfig& config, const SessionProgress& progress) {
+  return Evaluate(config, nullptr, progress);
+}
+
+Result<SessionResult> EvaluateReplay(const ReplayInput& input, const SessionProgress& progress) {
+  if (input.config.round_trips.size() != 1) {
+    return Error(ErrorCode::kInvalidArgument, "replay: exactly one round trip (the measured one) is evaluated");
+  }
+  return Evaluate(input.config, &input, progress);
 }
 
 }  // namespace presight::eval

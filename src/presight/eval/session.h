@@ -26,12 +26,17 @@
 
 #include <array>
 #include <functional>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "presight/geometry/rigid3.h"
 #include "presight/image/image.h"
 #include "presight/predict/accuracy_monitor.h"
 #include "presight/predict/local_model.h"
+#include "presight/robot/puma560_parameters.h"
+#include "presight/robot/task_event.h"
 #include "presight/util/status.h"
 
 namespace presight::eval {
@@ -114,5 +119,30 @@ using SessionProgress = std::function<void(int, int)>;
 // Runs the session. Errors: invalid configuration, an unknown scene, no OpenGL context, a robot task
 // that fails.
 Result<SessionResult> RunSession(const SessionConfig& config, const SessionProgress& progress = {});
+
+// A session the distributed nodes ran (node/: site, link and operator as processes) and the operator
+// recorded, for evaluation offline: the same frames, methods and truth as RunSession, but the images
+// are those that really arrived, when they arrived, and the truth follows the arm the site measured.
+struct ReplayImage {
+  double usable_from = 0.0;  // [s] the t_p from which the operator could use it (arrival + round trip / 2)
+  double time = 0.0;         // [s] t_r
+  std::vector<uint8_t> jpeg;
+  Rigid3 world_from_camera;                  // the camera at t_r, as the site reported it
+  std::optional<robot::JointVector> joints;  // the arm at t_r, from the joint states received
+};
+struct ReplayInput {
+  // scene, duration, eval_rate, display size, head_motion, pose errors, seed, truth samples and sample
+  // frames are used; round_trips holds the one round trip the operator measured.
+  SessionConfig config;
+  double preroll = 0.0;                                          // [s] session time 0 in site time
+  std::vector<std::pair<double, robot::JointVector>> commanded;  // the setpoints sent, at their site times
+  std::vector<std::pair<double, robot::JointVector>> measured;   // the site's joint states (the truth)
+  std::vector<robot::TaskEvent> events;                          // task events the operator sent
+  std::vector<ReplayImage> images;                               // in arrival order
+  std::vector<double> frame_ms;  // the live display's frame times (replaces the offline ones when given)
+  int images_sent = 0;           // as the site counted them (0: unknown)
+};
+// Errors: as RunSession, and kInvalidArgument for an input with no commanded or measured samples.
+Result<SessionResult> EvaluateReplay(const ReplayInput& input, const SessionProgress& progress = {});
 
 }  // namespace presight::eval

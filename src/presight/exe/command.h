@@ -74,5 +74,7 @@ void RegisterCalibrateGeometryCommands(CommandRegistry& registry);
 // `presight sim scenes`, `render` and `stripe` (sim_command.cc).
 void RegisterSimCommands(CommandRegistry& registry);
 void RegisterSecurityCommands(CommandRegistry& registry);  // `presight security init` (security_command.cc)
+// `presight site`, `link` and `operator` (node_command.cc).
+void RegisterNodeCommands(CommandRegistry& registry);
 
 }  // namespace presight::exe

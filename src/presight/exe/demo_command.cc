@@ -18,6 +18,7 @@
 #include "presight/eval/session.h"
 #include "presight/eval/session_report.h"
 #include "presight/exe/command.h"
+#include "presight/exe/node_command.h"
 #include "presight/util/config.h"
 #include "presight/util/progress.h"
 
@@ -78,16 +79,22 @@ Result<eval::SessionConfig> MakeConfig(const SessionArguments& args, eval::Sessi
   return config;
 }
 
-Result<eval::SessionResult> Run(const eval::SessionConfig& config, Progress::Mode mode) {
+// Runs `session` (RunSession, RunProcessesDemo or EvaluateRecording) with a progress bar of frames.
+template <typename Fn>
+Result<eval::SessionResult> WithProgress(Progress::Mode mode, Fn session) {
   std::unique_ptr<Progress> progress;
   int reported = 0;
-  auto result = eval::RunSession(config, [&](int done, int total) {
+  auto result = session([&](int done, int total) {
     if (!progress) progress = std::make_unique<Progress>("session frames", total, mode);
     progress->Advance(done - reported);
     reported = done;
   });
   if (progress) progress->Finish();
   return result;
+}
+
+Result<eval::SessionResult> Run(const eval::SessionConfig& config, Progress::Mode mode) {
+  return WithProgress(mode, [&](const eval::SessionProgress& p) { return eval::RunSession(config, p); });
 }
 
 void AddSessionOptions(CLI::App* app, SessionArguments& args) {
@@ -123,16 +130,26 @@ void PrintTable(const eval::SessionResult& result) {
 void RegisterDemoCommand(CommandRegistry& registry) {
   auto args = std::make_shared<SessionArguments>();
   auto out = std::make_shared<std::string>("out/demo");
+  auto processes = std::make_shared<bool>(false);
+  auto distributed = std::make_shared<ProcessesDemoOptions>();
   CLI::App* demo = registry.AddCommand(
       nullptr, "demo",
       "Run the closed-loop work-cell session (1 s round trip and a sweep over delay) and write DIR/report.html and "
       "DIR/metrics.json",
-      [args, out] {
+      [args, out, processes, distributed] {
         eval::SessionConfig defaults;
         defaults.round_trips = {1.0, 0.2, 0.5, 2.0};
+        if (*processes) defaults.round_trips = {1.0};
         auto config = MakeConfig(*args, defaults);
         if (!config.ok()) return ReportError(config.error());
-        auto result = Run(*config, Progress::Mode::kAuto);
+        if (*processes && config->round_trips.size() != 1) {
+          return ReportError(Error(ErrorCode::kInvalidArgument, "--processes runs one round trip (--delays 1)"));
+        }
+        auto result = *processes ? WithProgress(Progress::Mode::kAuto,
+                                                [&](const eval::SessionProgress& p) {
+                                                  return RunProcessesDemo(*config, *out, *distributed, p);
+                                                })
+                                 : Run(*config, Progress::Mode::kAuto);
         if (!result.ok()) return ReportError(result.error());
         if (Status written = eval::WriteSessionReport(*result, *out); !written.ok())
           return ReportError(written.error());
@@ -143,35 +160,48 @@ void RegisterDemoCommand(CommandRegistry& registry) {
   AddSessionOptions(demo, *args);
   demo->add_option("--delays", args->delays, "Round trips [s], the first the main one, e.g. 1,0.2,0.5,2");
   demo->add_option("--out", *out, "Output folder")->capture_default_str();
+  demo->add_flag("--processes", *processes,
+                 "Run site, link and operator as three processes over DDS and evaluate the operator's recording");
+  demo->add_option("--time-scale", distributed->time_scale, "With --processes: site seconds per wall second")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 1.0));
+  demo->add_option("--security", distributed->security, "With --processes: a `presight security init` folder");
+  demo->add_option("--outages", distributed->outages, "With --processes: link outages, start,end pairs [s]");
 
   auto eval_args = std::make_shared<SessionArguments>();
   auto json = std::make_shared<bool>(false);
   auto eval_out = std::make_shared<std::string>();
-  CLI::App* eval_app =
-      registry.AddCommand(nullptr, "eval", "Evaluate the predictive display against D0, D1, D2 for several round trips",
-                          [eval_args, json, eval_out] {
-                            eval::SessionConfig defaults;
-                            defaults.round_trips = {0.2, 0.5, 1.0, 2.0};
-                            defaults.sample_frames = 0;
-                            auto config = MakeConfig(*eval_args, defaults);
-                            if (!config.ok()) return ReportError(config.error());
-                            auto result = Run(*config, *json ? Progress::Mode::kSilent : Progress::Mode::kAuto);
-                            if (!result.ok()) return ReportError(result.error());
-                            if (!eval_out->empty()) {
-                              if (Status written = eval::WriteSessionReport(*result, *eval_out); !written.ok()) {
-                                return ReportError(written.error());
-                              }
-                            }
-                            if (*json) {
-                              std::fputs(eval::SessionTableJson(*result).c_str(), stdout);
-                            } else {
-                              PrintTable(*result);
-                            }
-                            return 0;
-                          });
+  auto replay = std::make_shared<std::string>();
+  CLI::App* eval_app = registry.AddCommand(
+      nullptr, "eval", "Evaluate the predictive display against D0, D1, D2 for several round trips",
+      [eval_args, json, eval_out, replay] {
+        eval::SessionConfig defaults;
+        defaults.round_trips = {0.2, 0.5, 1.0, 2.0};
+        defaults.sample_frames = 0;
+        auto config = MakeConfig(*eval_args, defaults);
+        if (!config.ok()) return ReportError(config.error());
+        const Progress::Mode mode = *json ? Progress::Mode::kSilent : Progress::Mode::kAuto;
+        auto result = replay->empty() ? Run(*config, mode) : WithProgress(mode, [&](const eval::SessionProgress& p) {
+          return EvaluateRecording(*replay, p);
+        });
+        if (!result.ok()) return ReportError(result.error());
+        if (!eval_out->empty()) {
+          if (Status written = eval::WriteSessionReport(*result, *eval_out); !written.ok()) {
+            return ReportError(written.error());
+          }
+        }
+        if (*json) {
+          std::fputs(eval::SessionTableJson(*result).c_str(), stdout);
+        } else {
+          PrintTable(*result);
+        }
+        return 0;
+      });
   AddSessionOptions(eval_app, *eval_args);
   eval_app->add_option("--delays", eval_args->delays, "Round trips [s], e.g. 0.2,0.5,1,2");
   eval_app->add_flag("--json", *json, "Print the table as JSON");
+  eval_app->add_option("--replay", *replay,
+                       "Evaluate a session recorded by `presight operator --record` (the session's own settings)");
   eval_app->add_option("--out", *eval_out, "Also write the report into this folder");
 }
 

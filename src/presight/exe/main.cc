@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   presight::exe::RegisterCalibrateGeometryCommands(registry);
   presight::exe::RegisterSimCommands(registry);
   presight::exe::RegisterSecurityCommands(registry);
+  presight::exe::RegisterNodeCommands(registry);
 
   try {
     app.parse(argc, argv);

@@ -101,6 +101,10 @@ Status PredictiveDisplay::DrawWith(Texturing texturing, const model::SceneSnapsh
                                    const render::RenderCamera& view, const render::ProjectiveOptions& projective,
                                    render::RenderTarget& target) {
   if (texturing == Texturing::kAtlas) {
+    if (!atlas_) {
+      return Error(ErrorCode::kUnavailable,
+                   "predictive display: no texture-space memory (texturing is projective; set keep_both_memories)");
+    }
     return atlas_->Draw(snapshot, view, projective.draw, projective.fill_untextured_with_model, target);
   }
   PRESIGHT_TRY(memory_.Upload(*renderer_));
@@ -117,9 +121,11 @@ Result<std::unique_ptr<PredictiveDisplay>> PredictiveDisplay::Create(const model
   PRESIGHT_ASSIGN_OR_RETURN(display->reprojection_renderer_, render::SceneRenderer::Create());
   const model::Scene& scene = *display->scene_;
   PRESIGHT_ASSIGN_OR_RETURN(const model::SceneSnapshot initial, scene.Snapshot(scene.InitialState()));
-  PRESIGHT_ASSIGN_OR_RETURN(photometry::TextureAtlas layout, LayOutAtlas(scene, initial, options.atlas));
-  PRESIGHT_ASSIGN_OR_RETURN(display->atlas_,
-                            render::AtlasRenderer::Create(std::move(layout), initial, options.projective.draw));
+  if (options.texturing == Texturing::kAtlas || options.keep_both_memories) {
+    PRESIGHT_ASSIGN_OR_RETURN(photometry::TextureAtlas layout, LayOutAtlas(scene, initial, options.atlas));
+    PRESIGHT_ASSIGN_OR_RETURN(display->atlas_,
+                              render::AtlasRenderer::Create(std::move(layout), initial, options.projective.draw));
+  }
   return display;
 }
 
@@ -210,11 +216,11 @@ Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
           static_cast<double>(report.newly_changed.size()) >= options_.lighting_change_fraction * judged &&
           report.newly_changed.size() >= 2) {
         memory_.ForgetOlder();
-        atlas_->ForgetAll();
+        if (atlas_) atlas_->ForgetAll();
         result.forgot_older = true;
       } else if (!report.newly_changed.empty()) {
         memory_.Invalidate(report.newly_changed);
-        atlas_->Forget(report.newly_changed);
+        if (atlas_) atlas_->Forget(report.newly_changed);
       }
       for (int part : report.newly_changed) monitor_.Reset(part);
       result.accuracy = std::move(report);
@@ -223,8 +229,10 @@ Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
 
   render::SourceImage source = keyframe.source;
   PRESIGHT_TRY(memory_.Add(std::move(keyframe)));
-  if (options_.texturing == Texturing::kProjective) PRESIGHT_TRY(memory_.Upload(*renderer_));
-  PRESIGHT_TRY(atlas_->Bake(source, at_capture, BakeOptions()));
+  if (options_.texturing == Texturing::kProjective || options_.keep_both_memories) {
+    PRESIGHT_TRY(memory_.Upload(*renderer_));
+  }
+  if (atlas_) PRESIGHT_TRY(atlas_->Bake(source, at_capture, BakeOptions()));
   render::SourceImage newest = memory_.keyframes().front().source;
   newest.weight = 1.0;
   PRESIGHT_TRY(reprojection_renderer_->SetSource(0, newest, at_capture));

@@ -80,7 +80,11 @@ struct AtlasMemoryOptions {
 };
 
 struct DisplayOptions {
-  Texturing texturing = Texturing::kAtlas;
+  // Projective stays the default until the texture-space memory matches its quality (docs/benchmarks.md).
+  Texturing texturing = Texturing::kProjective;
+  // Keep (and feed) both memories, so RenderWith can draw either (comparisons in one process). Without
+  // it, only the chosen one is built.
+  bool keep_both_memories = false;
   AtlasMemoryOptions atlas;
   render::ProjectiveOptions projective;
   TextureMemoryOptions memory;
@@ -131,7 +135,8 @@ class PredictiveDisplay {
   const TextureMemory& memory() const { return memory_; }
   const AccuracyMonitor& monitor() const { return monitor_; }
   const render::SceneRenderer& renderer() const { return *renderer_; }
-  const render::AtlasRenderer& atlas() const { return *atlas_; }
+  // Only when texturing is kAtlas or keep_both_memories is set.
+  const render::AtlasRenderer* atlas() const { return atlas_.get(); }
 
  private:
   PredictiveDisplay(std::unique_ptr<model::Scene> scene, const DisplayOptions& options);

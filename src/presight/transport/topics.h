@@ -7,7 +7,7 @@ namespace presight::transport {
 // Operator -> site.
 inline constexpr const char* kSetpointTopic = "rt/presight/setpoints";        // SetpointMessage, SetpointQos
 inline constexpr const char* kTaskRequestTopic = "rt/presight/task_request";  // TaskRequestMessage, CommandQos
-inline constexpr const char* kImageReceiptTopic = "rt/presight/image_receipts";  // ImageReceiptMessage, StateQos
+inline constexpr const char* kImageReceiptTopic = "rt/presight/image_receipts";  // ImageReceiptMessage, CommandQos(32)
 // Site -> operator.
 inline constexpr const char* kTaskStatusTopic = "rt/presight/task_status";  // TaskStatusMessage, CommandQos
 inline constexpr const char* kJointStateTopic = "rt/joint_states";          // JointStateMessage, StateQos
