@@ -30,3 +30,8 @@ presight_add_test(security_multiprocess_test SRCS security_multiprocess_test.cc 
 presight_add_test(security_cli_test SRCS security_cli_test.cc run_command.cc DEPS presight::util TIMEOUT 300)
 target_compile_definitions(security_cli_test PRIVATE PRESIGHT_EXECUTABLE="$<TARGET_FILE:presight>")
 add_dependencies(security_cli_test presight)
+# Site, link and operator as three processes (`presight demo --processes`), an outage, the replay.
+presight_add_test(distributed_test SRCS distributed_test.cc run_command.cc DEPS presight::util nlohmann_json::nlohmann_json
+                  TIMEOUT 600)
+target_compile_definitions(distributed_test PRIVATE PRESIGHT_EXECUTABLE="$<TARGET_FILE:presight>")
+add_dependencies(distributed_test presight)

@@ -58,6 +58,7 @@ struct SiteImage {
   Rigid3 world_from_camera;
   std::optional<robot::JointVector> joints;
   std::optional<Image> decoded;
+  CameraModel camera;  // of the decoded image (the site may send smaller images on a slow link)
 };
 
 struct Operator {
@@ -277,12 +278,18 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
         if (op.newest >= 0 && image.time <= images[op.newest].time) continue;  // never go back to an older image
         if (!image.decoded) {
           PRESIGHT_ASSIGN_OR_RETURN(Image decoded, DecodeJpeg(image.jpeg));
+          image.camera = left->model;
+          if (decoded.width() != left->model.width || decoded.height() != left->model.height) {
+            const double sx = static_cast<double>(decoded.width()) / left->model.width;
+            const double sy = static_cast<double>(decoded.height()) / left->model.height;
+            PRESIGHT_ASSIGN_OR_RETURN(image.camera, left->model.Scaled(sx, sy));
+          }
           image.decoded = std::move(decoded);
         }
         predict::ReceivedImage received;
         received.time = image.time;
         received.image = *image.decoded;
-        received.camera = left->model;
+        received.camera = image.camera;
         received.world_from_camera = image.world_from_camera;
         received.joints = image.joints;
         PRESIGHT_ASSIGN_OR_RETURN(const predict::ReceiveResult got, op.display->Receive(received));
@@ -326,10 +333,11 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       if (op.newest >= 0) {
         const SiteImage& newest = images[op.newest];
         PRESIGHT_ASSIGN_OR_RETURN(const predict::BaselineImage d0,
-                                  predict::DelayedVideo(*newest.decoded, left->model, display_camera));
-        PRESIGHT_ASSIGN_OR_RETURN(const predict::BaselineImage d1,
-                                  predict::RotationReprojection(*newest.decoded, left->model, newest.world_from_camera,
-                                                                display_camera, view.world_from_camera));
+                                  predict::DelayedVideo(*newest.decoded, newest.camera, display_camera));
+        PRESIGHT_ASSIGN_OR_RETURN(
+            const predict::BaselineImage d1,
+            predict::RotationReprojection(*newest.decoded, newest.camera, newest.world_from_camera, display_camera,
+                                          view.world_from_camera));
         PRESIGHT_TRY(op.display->RenderDepthReprojection(view, *reprojection_target));
         PRESIGHT_ASSIGN_OR_RETURN(shown[2], reprojection_target->ReadColour());
         PRESIGHT_ASSIGN_OR_RETURN(const Mask d2_textured, reprojection_target->ReadTexturedMask());

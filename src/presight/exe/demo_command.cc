@@ -167,6 +167,10 @@ void RegisterDemoCommand(CommandRegistry& registry) {
       ->check(CLI::Range(0.01, 1.0));
   demo->add_option("--security", distributed->security, "With --processes: a `presight security init` folder");
   demo->add_option("--outages", distributed->outages, "With --processes: link outages, start,end pairs [s]");
+  demo->add_option("--domain", distributed->domain,
+                   "With --processes: the site's DDS domain (the operator's is the next)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 229));
 
   auto eval_args = std::make_shared<SessionArguments>();
   auto json = std::make_shared<bool>(false);

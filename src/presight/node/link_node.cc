@@ -99,9 +99,13 @@ class Bridge {
 template <typename M>
 class TopicBridge final : public Bridge {
  public:
+  // The link's reader keeps `reader_depth` samples (0: as `qos`), so that a busy moment of the link's
+  // thread does not overwrite samples it has not taken yet.
   static Result<std::unique_ptr<Bridge>> Create(const Participant& from, const Participant& to,
-                                                const std::string& topic, const QosProfile& qos) {
-    PRESIGHT_ASSIGN_OR_RETURN(auto reader, transport::Reader<M>::Create(from, topic, qos));
+                                                const std::string& topic, const QosProfile& qos, int reader_depth = 0) {
+    QosProfile reader_qos = qos;
+    if (reader_depth > 0) reader_qos.history_depth = reader_depth;
+    PRESIGHT_ASSIGN_OR_RETURN(auto reader, transport::Reader<M>::Create(from, topic, reader_qos));
     PRESIGHT_ASSIGN_OR_RETURN(auto writer, transport::Writer<M>::Create(to, topic, qos));
     return std::unique_ptr<Bridge>(new TopicBridge(std::move(reader),
                                                    std::make_shared<transport::Writer<M>>(std::move(writer)), topic,
@@ -180,7 +184,7 @@ Result<LinkReport> RunLink(const LinkOptions& options, const std::atomic<bool>& 
     return OkStatus();
   };
   // Operator -> site.
-  PRESIGHT_TRY(add(up, TopicBridge<SetpointMessage>::Create(op, site, kSetpointTopic, SetpointQos())));
+  PRESIGHT_TRY(add(up, TopicBridge<SetpointMessage>::Create(op, site, kSetpointTopic, SetpointQos(), 512)));
   PRESIGHT_TRY(add(up, TopicBridge<TaskRequestMessage>::Create(op, site, kTaskRequestTopic, CommandQos())));
   PRESIGHT_TRY(add(up, TopicBridge<ImageReceiptMessage>::Create(op, site, kImageReceiptTopic, CommandQos(32))));
   PRESIGHT_TRY(add(up, TopicBridge<ClockSyncMessage>::Create(op, site, kClockPingTopic, CommandQos())));

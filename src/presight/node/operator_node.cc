@@ -169,6 +169,7 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
   bool armed = false;  // the site acknowledged the first "arm" (setpoints flow from the start: the
                        // controller stops again if none comes for 100 ms after it arms)
   uint32_t deadman_seen = 0;
+  double rearm_after = std::nan("");       // site time after which a joint state must have come to re-arm (NaN: none)
   std::optional<robot::JointVector> hold;  // after a deadman stop: hold here instead of the program (under `shared`)
   // What the command thread sent, for the display (which lives on this thread).
   std::vector<std::pair<double, robot::JointVector>> commanded;
@@ -307,16 +308,10 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
           deadman_seen = s.deadman_stops;
           ++report.deadman_stops_seen;
           spdlog::warn("operator: the site stopped the arm (command stream lost): {}", s.message);
-          const auto q = measured.At(measured.last_time());
-          if (options.rearm && q) {
-            // The program's commands are stale now: hold where the arm is, and arm again.
-            {
-              std::lock_guard lock(shared);
-              hold = *q;
-            }
-            if (auto sent = request(kArmRequest, {}, now); !sent.ok()) return sent.error();
-            ++report.rearms;
-          }
+          // The program's commands are stale now. Arm again holding where the arm stopped, once a joint
+          // state taken after the stop has come (the controller refuses a first setpoint more than
+          // 0.02 rad from where it holds).
+          if (options.rearm) rearm_after = Seconds(s.site_time.time_since_epoch());
         }
       }
     }
@@ -332,6 +327,15 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
         // (The display takes the measured arm with each image, at its t_r.)
         if (measured.empty() || t > measured.last_time()) (void)measured.Add(t, *q);
       }
+    }
+    if (!std::isnan(rearm_after) && !measured.empty() && measured.last_time() >= rearm_after + 0.02) {
+      {
+        std::lock_guard lock(shared);
+        hold = *measured.At(measured.last_time());
+      }
+      if (auto sent = request(kArmRequest, {}, now); !sent.ok()) return sent.error();
+      ++report.rearms;
+      rearm_after = std::nan("");
     }
     if (auto taken = poses.Take(Duration::zero()); taken.ok()) {
       for (PoseStampedMessage& m : taken->samples) {

@@ -268,7 +268,7 @@ Result<SiteReport> RunSite(const SiteOptions& options, const std::atomic<bool>& 
     status.armed = controller.accepting();
     status.last_setpoint = s.last_sequence_applied;
     status.setpoints_refused = controller.refusal_count();
-    status.deadman_stops = static_cast<uint32_t>(report.deadman_stops.size() + (stopping ? 1 : 0));
+    status.deadman_stops = static_cast<uint32_t>(report.deadman_stops.size());  // stopped and at rest
     status.message = last_message;
     const Status sent = site_status.Write(status);
     if (!sent.ok()) spdlog::warn("site: status not sent: {}", sent.error().message());
