@@ -29,7 +29,7 @@ TEST(Distributed, ProcessesSurviveAnOutageWithoutReplayingStaleCommands) {
   // Round trip 1 s (0.5 s each way); the program moves from 1.5 s; the outage cuts both directions
   // for 0.5 s of site time while the arm moves.
   const CommandOutput r = RunPresight(
-      "demo --processes --duration 4 --width 160 --height 90 --outages 2.5,3.0 --time-scale 0.1 "
+      "demo --processes --duration 4 --width 160 --height 90 --outages 2.5,3.0 "
       "--domain 70 --out " +
       dir.string());
   ASSERT_EQ(r.exit_status, 0) << r.err;

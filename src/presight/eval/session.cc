@@ -29,15 +29,6 @@
 namespace presight::eval {
 namespace {
 
-double Percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const double at = p * static_cast<double>(values.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(at));
-  const std::size_t hi = std::min(lo + 1, values.size() - 1);
-  return values[lo] + (at - lo) * (values[hi] - values[lo]);
-}
-
 Result<MethodScore> Score(const Image& image, const Image& truth, double untextured) {
   MethodScore score;
   PRESIGHT_ASSIGN_OR_RETURN(score.psnr_db, Psnr(image, truth));
@@ -134,15 +125,8 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
 
   PRESIGHT_ASSIGN_OR_RETURN(const model::Scene truth_scene, model::LoadSceneArgument(config.scene));
   const model::SceneState initial = truth_scene.InitialState();
-  const auto pan_it = initial.variables.find("head.pan");
-  const bool has_pan = pan_it != initial.variables.end();
-  const double pan0 = has_pan ? pan_it->second : 0.0;
-  const model::CameraSpec* left = nullptr;
-  for (const model::CameraSpec& c : truth_scene.cameras) {
-    if (c.name == "left") left = &c;
-  }
-  if (left == nullptr && !truth_scene.cameras.empty()) left = &truth_scene.cameras.front();
-  if (left == nullptr) return Error(ErrorCode::kInvalidArgument, "session: the scene has no camera");
+  PRESIGHT_ASSIGN_OR_RETURN(const SensorHead head, FindSensorHead(truth_scene, "session"));
+  const model::CameraSpec* left = head.left;
 
   // Site: the robot first, then the world over time.
   const double max_round_trip = *std::max_element(config.round_trips.begin(), config.round_trips.end());
@@ -167,7 +151,7 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
   }
   auto truth_state = [&](double t) -> Result<model::SceneState> {
     PRESIGHT_ASSIGN_OR_RETURN(model::SceneState state, truth_timeline.StateAt(t));
-    if (has_pan) state.variables["head.pan"] = HeadPan(pan0, t);
+    head.Apply(t, state);
     return state;
   };
 

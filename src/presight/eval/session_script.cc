@@ -104,6 +104,33 @@ CameraModel DisplayCamera(const CameraModel& camera, int width, int height) {
   return display;
 }
 
+Result<SensorHead> FindSensorHead(const model::Scene& scene, const char* who) {
+  SensorHead head;
+  const model::SceneState initial = scene.InitialState();
+  const auto pan = initial.variables.find("head.pan");
+  head.has_pan = pan != initial.variables.end();
+  head.pan0 = head.has_pan ? pan->second : 0.0;
+  for (const model::CameraSpec& c : scene.cameras) {
+    if (c.name == "left") head.left = &c;
+  }
+  if (head.left == nullptr && !scene.cameras.empty()) head.left = &scene.cameras.front();
+  if (head.left == nullptr) return Error(ErrorCode::kInvalidArgument, std::string(who) + ": the scene has no camera");
+  return head;
+}
+
+void SensorHead::Apply(double t, model::SceneState& state) const {
+  if (has_pan) state.variables["head.pan"] = HeadPan(pan0, t);
+}
+
+double Percentile(std::vector<double> values, double p) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const double at = p * static_cast<double>(values.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(at));
+  const std::size_t hi = std::min(lo + 1, values.size() - 1);
+  return values[lo] + (at - lo) * (values[hi] - values[lo]);
+}
+
 double SessionPreroll(double max_round_trip, double image_rate) {
   return max_round_trip + 2.0 / image_rate + 0.3;
 }

@@ -47,6 +47,21 @@ Rigid3 HeadOffset(double t, double scale);
 // centred crop or extension vertically), pinhole.
 CameraModel DisplayCamera(const CameraModel& camera, int width, int height);
 
+// The sensor head of a session's scene: its left camera (the one named "left", else the first) and
+// the initial pan of its pan-tilt unit (scene variable "head.pan"), if it has one. `scene` must outlive
+// it. Error kInvalidArgument (prefixed with `who`) for a scene without a camera.
+struct SensorHead {
+  const model::CameraSpec* left = nullptr;
+  bool has_pan = false;
+  double pan0 = 0.0;  // [rad]
+  // The scene state at t with the head's pan on its scripted sweep.
+  void Apply(double t, model::SceneState& state) const;
+};
+Result<SensorHead> FindSensorHead(const model::Scene& scene, const char* who);
+
+// The p-quantile (0..1) of `values`, linear between order statistics; 0 for none.
+double Percentile(std::vector<double> values, double p);
+
 // The simulator's lighting for sessions, and its key at scene time t: the view-independent lighting
 // costs seconds to rebuild, so while things move it is refreshed every second of scene time (and at
 // every task event and lamp change).

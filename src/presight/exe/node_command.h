@@ -12,7 +12,7 @@ namespace presight::exe {
 // `presight demo --processes`: the session with site, link and operator as three processes; the
 // operator's recording (OUT/session.sqlite) is evaluated offline as `presight eval --replay` does.
 struct ProcessesDemoOptions {
-  double time_scale = 0.25;      // site seconds per wall second (the simulated site renders slower than real time)
+  double time_scale = 0.1;       // site seconds per wall second (the simulated site renders slower than real time)
   double startup_seconds = 8.0;  // wall time for the processes to start and discover each other
   uint32_t domain = 40;          // the site's domain; the operator's is the next one
   std::string security;          // a `presight security init` folder, or empty

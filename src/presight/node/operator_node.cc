@@ -34,15 +34,6 @@ using transport::Participant;
 using transport::Reader;
 using transport::Writer;
 
-double Percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const double at = p * static_cast<double>(values.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(std::floor(at));
-  const std::size_t hi = std::min(lo + 1, values.size() - 1);
-  return values[lo] + (at - lo) * (values[hi] - values[lo]);
-}
-
 // The program's reference at time t (linear between samples, held outside them).
 robot::JointVector ReferenceAt(const std::vector<std::pair<double, robot::JointVector>>& reference, double t) {
   if (t <= reference.front().first) return reference.front().second;
@@ -85,15 +76,8 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
   const eval::SessionConfig& session = options.session;
   PRESIGHT_ASSIGN_OR_RETURN(const model::Scene scene, model::LoadSceneArgument(session.scene));
   const model::SceneState initial = scene.InitialState();
-  const auto pan_it = initial.variables.find("head.pan");
-  const bool has_pan = pan_it != initial.variables.end();
-  const double pan0 = has_pan ? pan_it->second : 0.0;
-  const model::CameraSpec* left = nullptr;
-  for (const model::CameraSpec& c : scene.cameras) {
-    if (c.name == "left") left = &c;
-  }
-  if (left == nullptr && !scene.cameras.empty()) left = &scene.cameras.front();
-  if (left == nullptr) return Error(ErrorCode::kInvalidArgument, "operator: the scene has no camera");
+  PRESIGHT_ASSIGN_OR_RETURN(const eval::SensorHead head, eval::FindSensorHead(scene, "operator"));
+  const model::CameraSpec* left = head.left;
   const double end = options.preroll + session.duration + 0.5;
 
   // The program, planned on the station's model of the arm (the robot is surveyed: no pose error).
@@ -179,6 +163,7 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
   std::map<int64_t, PoseStampedMessage> pending_poses;  // by stamp [ns]
   std::map<int64_t, CompressedImageMessage> pending_images;
   double newest_image = -1.0;
+  double next_stale_warning = 0.0;  // [wall s]
   std::vector<double> frame_ms;
   double next_ping = 0.0;
   const double frame_period = 1.0 / options.frame_rate;
@@ -397,12 +382,12 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
     if (WallNow() >= next_frame_wall) {
       auto snapshot = display->SnapshotAt(t_p, false);
       model::SceneState head_state = initial;
-      if (has_pan) head_state.variables["head.pan"] = eval::HeadPan(pan0, t_p);
-      auto head = local_scene.Snapshot(head_state);
-      if (snapshot.ok() && head.ok() && head->FindCamera(left->name) != nullptr) {
+      head.Apply(t_p, head_state);
+      auto head_snapshot = local_scene.Snapshot(head_state);
+      if (snapshot.ok() && head_snapshot.ok() && head_snapshot->FindCamera(left->name) != nullptr) {
         render::RenderCamera view;
         view.model = display_camera;
-        view.world_from_camera = head->FindCamera(left->name)->world_from_camera *
+        view.world_from_camera = head_snapshot->FindCamera(left->name)->world_from_camera *
                                  eval::HeadOffset(t_p - options.preroll, session.head_motion);
         const Stopwatch draw;
         const Status drawn = display->Render(t_p, view, *target);
@@ -410,7 +395,18 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
         if (drawn.ok()) {
           frame_ms.push_back(1e3 * draw.ElapsedSeconds());
           ++report.frames;
-          if (newest_image >= 0.0) report.max_staleness = std::max(report.max_staleness, t_p - newest_image);
+          if (newest_image >= 0.0) {
+            const double staleness = t_p - newest_image;
+            report.max_staleness = std::max(report.max_staleness, staleness);
+            // The display goes on at full rate through an outage; the operator is told how old its
+            // textures are once they are clearly older than the link explains.
+            const double wall = WallNow();
+            if (staleness > round_trip.load() + 0.5 && wall >= next_stale_warning) {
+              spdlog::warn("operator: the newest image is {:.1f} s old (round trip {:.2f} s): textures are stale",
+                           staleness, round_trip.load());
+              next_stale_warning = wall + 2.0;
+            }
+          }
         } else {
           spdlog::warn("operator: frame at {:.3f} s: {}", t_p, drawn.error().message());
         }
@@ -427,8 +423,8 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
   commands_done.store(true);
   command_thread.join();
   report.setpoints_sent = setpoints_sent.load();
-  report.frame_ms_p50 = Percentile(frame_ms, 0.5);
-  report.frame_ms_p99 = Percentile(frame_ms, 0.99);
+  report.frame_ms_p50 = eval::Percentile(frame_ms, 0.5);
+  report.frame_ms_p99 = eval::Percentile(frame_ms, 0.99);
   report.round_trip = measured_round_trip ? round_trip.load() : 0.0;
   if (rec != nullptr) {
     PRESIGHT_TRY(rec->SetMetadata(kRecordingFrameTimesKey, nlohmann::json(frame_ms).dump()));

@@ -89,15 +89,8 @@ Result<SiteReport> RunSite(const SiteOptions& options, const std::atomic<bool>& 
   PRESIGHT_TRY(options.Validate());
   PRESIGHT_ASSIGN_OR_RETURN(const model::Scene scene, model::LoadSceneArgument(options.scene));
   const model::SceneState initial = scene.InitialState();
-  const auto pan_it = initial.variables.find("head.pan");
-  const bool has_pan = pan_it != initial.variables.end();
-  const double pan0 = has_pan ? pan_it->second : 0.0;
-  const model::CameraSpec* left = nullptr;
-  for (const model::CameraSpec& c : scene.cameras) {
-    if (c.name == "left") left = &c;
-  }
-  if (left == nullptr && !scene.cameras.empty()) left = &scene.cameras.front();
-  if (left == nullptr) return Error(ErrorCode::kInvalidArgument, "site: the scene has no camera");
+  PRESIGHT_ASSIGN_OR_RETURN(const eval::SensorHead head, eval::FindSensorHead(scene, "site"));
+  const model::CameraSpec* left = head.left;
   if (!scene.robot.present) return Error(ErrorCode::kInvalidArgument, "site: the scene has no robot");
 
   // The arm.
@@ -189,7 +182,7 @@ Result<SiteReport> RunSite(const SiteOptions& options, const std::atomic<bool>& 
         spdlog::warn("site: no world state at {:.3f} s: {}", t_image, state.error().message());
         continue;
       }
-      if (has_pan) state->variables["head.pan"] = eval::HeadPan(pan0, t_image);
+      head.Apply(t_image, *state);
       auto snapshot = scene.Snapshot(*state);
       if (!snapshot.ok()) {
         spdlog::warn("site: {}", snapshot.error().message());
