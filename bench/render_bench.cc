@@ -344,9 +344,12 @@ int main(int argc, char** argv) {
     if (part.mesh == nullptr || part.mesh->triangles.empty()) continue;
     const double distance =
         std::max(0.3, (source_from_world * part.world_from_part * part.mesh->Bounds().center()).norm());
-    atlas_parts.push_back({part.part_id, part.mesh, distance / source_camera.fx});
+    atlas_parts.push_back({part.part_id, part.mesh, distance / source_camera.fx, nullptr});
   }
+  const auto layout_start = std::chrono::steady_clock::now();
   auto layout = presight::photometry::BuildTextureAtlas(atlas_parts);
+  const double layout_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - layout_start).count();
   if (!layout.ok()) {
     std::fprintf(stderr, "render_bench: %s\n", layout.error().message().c_str());
     return 1;
@@ -361,14 +364,25 @@ int main(int argc, char** argv) {
   glFinish();
   const double create_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - bake_start).count();
-  std::vector<double> bake_ms;
+  // Bakes with the charts culled on the CPU (the default) and, interleaved, with every chart of every part
+  // in view drawn and the whole atlas resolved (the same result).
+  std::vector<double> bake_ms, bake_all_ms;
+  render::AtlasBakeOptions all_charts;
+  all_charts.cull_charts = false;
+  int charts_all = 0;
   for (int i = 0; i < 5; ++i) {
-    const auto start = std::chrono::steady_clock::now();
+    auto start = std::chrono::steady_clock::now();
+    failed |= !atlas.Bake(source, then, all_charts).ok();
+    glFinish();
+    bake_all_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    charts_all = atlas.stats().charts_baked;
+    start = std::chrono::steady_clock::now();
     failed |= !atlas.Bake(source, then, {}).ok();
     glFinish();
     bake_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
   const Timing bake = Summarize(bake_ms);
+  const Timing bake_all = Summarize(bake_all_ms);
   const Timing atlas_full =
       TimeFrames(frames, [&] { failed |= !atlas.Draw(now, display, options.draw, true, target).ok(); });
   auto atlas_textured = target.ReadTexturedMask();
@@ -412,10 +426,14 @@ int main(int argc, char** argv) {
               projective_colour.p50 / quad.p50);
   const render::AtlasStats stats = atlas.stats();
   std::printf(
-      "atlas %dx%d (texel sizes scaled by %.2f to fit, occupancy %.2f): create %.0f ms, bake p50 %.1f ms; pixels "
+      "atlas %dx%d (texel sizes scaled by %.2f to fit, occupancy %.2f): layout %.0f ms, create %.0f ms; pixels "
       "textured %.1f %%\n",
-      stats.width, stats.height, atlas.atlas().scale, stats.occupancy, create_ms, bake.p50,
+      stats.width, stats.height, atlas.atlas().scale, stats.occupancy, layout_ms, create_ms,
       100.0 * atlas_textured_fraction);
+  std::printf(
+      "bake one image: charts culled %.1f ms p50 (%d of %d charts drawn), every chart of the parts in view %.1f ms "
+      "p50 (%d charts): %.1fx\n",
+      bake.p50, stats.charts_baked, stats.charts, bake_all.p50, charts_all, bake_all.p50 / bake.p50);
   std::printf("ratio atlas / quad (p50): %.2f (display: %.2f); projective display / atlas display: %.1f\n",
               atlas_full.p50 / quad.p50, atlas_colour.p50 / quad.p50, projective_colour.p50 / atlas_colour.p50);
   return 0;

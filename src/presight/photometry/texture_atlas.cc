@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <set>
 #include <tuple>
@@ -45,6 +46,7 @@ void Subdivide(const SubTriangle& t, double max_edge, int depth, std::vector<Sub
 struct Chart {
   int part = 0;               // index into the input parts
   int triangle = 0;           // index into that part's subtriangles
+  double texel_size = 0.0;    // [m], before scaling
   Eigen::Vector2d q[3];       // flat coordinates in texels, minimum at (0, 0)
   int width = 0, height = 0;  // with gutters
   int x = 0, y = 0;           // placement
@@ -142,6 +144,17 @@ Result<TextureAtlas> BuildTextureAtlas(const std::vector<AtlasPart>& parts, cons
       Chart c;
       c.part = static_cast<int>(i);
       c.triangle = static_cast<int>(t);
+      c.texel_size = parts[i].texel_size;
+      if (parts[i].texel_size_at) {
+        const SubTriangle& s = subtriangles[i][t];
+        const Eigen::Vector3d centroid = ((s.p[0] + s.p[1] + s.p[2]) / 3.0f).cast<double>();
+        c.texel_size = parts[i].texel_size_at(centroid);
+        if (!std::isfinite(c.texel_size) || c.texel_size <= 0.0) {
+          return Error(ErrorCode::kInvalidArgument,
+                       StringPrintf("texture atlas: part %d: texel size at a chart must be > 0, got %s",
+                                    parts[i].part_id, FormatShortest(c.texel_size).c_str()));
+        }
+      }
       charts.push_back(c);
     }
   }
@@ -152,7 +165,7 @@ Result<TextureAtlas> BuildTextureAtlas(const std::vector<AtlasPart>& parts, cons
     std::int64_t area = 0;
     int widest = 1;
     for (Chart& c : charts) {
-      LayFlat(subtriangles[c.part][c.triangle], parts[c.part].texel_size * scale, c, options.gutter);
+      LayFlat(subtriangles[c.part][c.triangle], c.texel_size * scale, c, options.gutter);
       area += static_cast<std::int64_t>(c.width) * c.height;
       widest = std::max(widest, c.width);
     }
@@ -188,7 +201,9 @@ Result<TextureAtlas> BuildTextureAtlas(const std::vector<AtlasPart>& parts, cons
   std::vector<model::TriangleMesh> meshes(parts.size());
   std::vector<std::vector<int>> sources(parts.size());
   std::vector<std::vector<Eigen::Vector2f>> source_uvs(parts.size());
+  std::vector<double> finest(parts.size(), std::numeric_limits<double>::infinity());
   for (const Chart& c : charts) {
+    finest[c.part] = std::min(finest[c.part], c.texel_size);
     const SubTriangle& s = subtriangles[c.part][c.triangle];
     model::TriangleMesh& mesh = meshes[c.part];
     const int base = mesh.vertex_count();
@@ -205,7 +220,7 @@ Result<TextureAtlas> BuildTextureAtlas(const std::vector<AtlasPart>& parts, cons
   for (std::size_t i = 0; i < parts.size(); ++i) {
     AtlasPartLayout layout;
     layout.part_id = parts[i].part_id;
-    layout.texel_size = parts[i].texel_size * scale;
+    layout.texel_size = (std::isfinite(finest[i]) ? finest[i] : parts[i].texel_size) * scale;
     layout.mesh = std::make_shared<const model::TriangleMesh>(std::move(meshes[i]));
     layout.source_triangle = std::move(sources[i]);
     layout.source_uvs = std::move(source_uvs[i]);

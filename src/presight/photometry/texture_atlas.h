@@ -10,7 +10,9 @@
 // a renderer can skip triangles outside a camera's view.
 //
 // Each part has its own texel size [m per texel], typically matched to the resolution at which the
-// cameras see it (TexelSizeForDistance); when the charts do not fit in max_size x max_size, every
+// cameras see it (TexelSizeForDistance), or a texel size per chart (AtlasPart::texel_size_at, taken at
+// the chart's centroid: a large part such as a floor gets fine texels near the cameras and coarse ones
+// far away); when the charts do not fit in max_size x max_size, every
 // texel size is scaled up by the same factor until they do, and `scale` reports it.
 //
 // The result is a mesh per part with unshared vertices (three per triangle, positions and normals in the
@@ -18,6 +20,7 @@
 // (u to the right, v down: texel (x, y) covers u in [x, x+1)/width, v in [y, y+1)/height).
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <vector>
@@ -31,6 +34,9 @@ struct AtlasPart {
   int part_id = 0;
   std::shared_ptr<const model::TriangleMesh> mesh;
   double texel_size = 0.005;  // [m] along the surface, before scaling to fit
+  // When set, the texel size [m] of each chart before scaling: this function at the chart's centroid
+  // (part frame); texel_size is then unused.
+  std::function<double(const Eigen::Vector3d& point_in_part)> texel_size_at;
 };
 
 struct AtlasOptions {
@@ -41,7 +47,7 @@ struct AtlasOptions {
 
 struct AtlasPartLayout {
   int part_id = 0;
-  double texel_size = 0.0;                          // [m], after scaling
+  double texel_size = 0.0;                          // [m], after scaling (the finest chart's)
   std::shared_ptr<const model::TriangleMesh> mesh;  // atlas coordinates in uvs
   // For each triangle of `mesh`, the triangle of the source mesh it comes from.
   std::vector<int> source_triangle;
@@ -63,7 +69,8 @@ struct TextureAtlas {
 };
 
 // Lays out the atlas. Errors (kInvalidArgument): a part without a mesh, an invalid mesh, a texel size
-// that is not finite and > 0, duplicate part ids; (kOutOfRange) when even a single chart cannot fit.
+// that is not finite and > 0 (also from texel_size_at), duplicate part ids; (kOutOfRange) when even a single chart
+// cannot fit.
 Result<TextureAtlas> BuildTextureAtlas(const std::vector<AtlasPart>& parts, const AtlasOptions& options = {});
 
 // The texel size [m] that matches a camera of focal length `focal_px` [px] seeing a surface at

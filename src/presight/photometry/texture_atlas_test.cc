@@ -25,8 +25,8 @@ bool Inside(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vec
 }
 
 std::vector<AtlasPart> BoxAndSphere() {
-  return {{1, Shared(model::MakeBox(Eigen::Vector3d(0.4, 0.3, 0.2))), 0.004},
-          {2, Shared(model::MakeSphere(0.15, 16)), 0.002}};
+  return {{1, Shared(model::MakeBox(Eigen::Vector3d(0.4, 0.3, 0.2))), 0.004, nullptr},
+          {2, Shared(model::MakeSphere(0.15, 16)), 0.002, nullptr}};
 }
 
 TEST(TextureAtlasTest, ChartsAreIsometricAndDoNotOverlap) {
@@ -78,7 +78,7 @@ TEST(TextureAtlasTest, ChartsAreIsometricAndDoNotOverlap) {
 TEST(TextureAtlasTest, LongTrianglesAreSplit) {
   AtlasOptions options;
   options.max_edge = 0.25;
-  auto atlas = BuildTextureAtlas({{7, Shared(model::MakePlane(2.0, 1.0)), 0.01}}, options);
+  auto atlas = BuildTextureAtlas({{7, Shared(model::MakePlane(2.0, 1.0)), 0.01, nullptr}}, options);
   ASSERT_TRUE(atlas.ok()) << atlas.error().message();
   const model::TriangleMesh& mesh = *atlas->parts[0].mesh;
   EXPECT_GT(mesh.triangle_count(), 2 * 16);
@@ -102,16 +102,47 @@ TEST(TextureAtlasTest, ScalesTexelsUpWhenTheAtlasIsTooSmall) {
 }
 
 TEST(TextureAtlasTest, RefusesBadParts) {
-  auto no_mesh = BuildTextureAtlas({{1, nullptr, 0.01}});
+  auto no_mesh = BuildTextureAtlas({{1, nullptr, 0.01, nullptr}});
   ASSERT_FALSE(no_mesh.ok());
   EXPECT_NE(no_mesh.error().message().find("part 1 has no mesh"), std::string::npos);
-  auto bad_texel = BuildTextureAtlas({{1, Shared(model::MakeBox(Eigen::Vector3d::Ones())), 0.0}});
+  auto bad_texel = BuildTextureAtlas({{1, Shared(model::MakeBox(Eigen::Vector3d::Ones())), 0.0, nullptr}});
   ASSERT_FALSE(bad_texel.ok());
   EXPECT_NE(bad_texel.error().message().find("texel size"), std::string::npos);
-  auto duplicate = BuildTextureAtlas({{1, Shared(model::MakeBox(Eigen::Vector3d::Ones())), 0.1},
-                                      {1, Shared(model::MakeBox(Eigen::Vector3d::Ones())), 0.1}});
+  auto duplicate = BuildTextureAtlas({{1, Shared(model::MakeBox(Eigen::Vector3d::Ones())), 0.1, nullptr},
+                                      {1, Shared(model::MakeBox(Eigen::Vector3d::Ones())), 0.1, nullptr}});
   ASSERT_FALSE(duplicate.ok());
   EXPECT_NE(duplicate.error().message().find("twice"), std::string::npos);
+}
+
+// Charts take the texel size at their centroid: the half of a plane at x < 0 at 4x the texel size covers
+// about 1/16 of the texels of the other half.
+TEST(TextureAtlasTest, TexelSizePerChart) {
+  AtlasOptions options;
+  options.max_edge = 0.25;
+  AtlasPart part{7, Shared(model::MakePlane(2.0, 1.0)), 0.01, nullptr};
+  part.texel_size_at = [](const Eigen::Vector3d& p) { return p.x() < 0.0 ? 0.04 : 0.01; };
+  auto atlas = BuildTextureAtlas({part}, options);
+  ASSERT_TRUE(atlas.ok()) << atlas.error().message();
+  EXPECT_DOUBLE_EQ(atlas->scale, 1.0);
+  EXPECT_NEAR(atlas->parts[0].texel_size, 0.01, 1e-12);
+  const model::TriangleMesh& mesh = *atlas->parts[0].mesh;
+  double fine = 0.0, coarse = 0.0;  // atlas area in texels^2
+  for (const Eigen::Vector3i& t : mesh.triangles) {
+    Eigen::Vector2d q[3];
+    for (int k = 0; k < 3; ++k) {
+      q[k] = Eigen::Vector2d(mesh.uvs[t[k]].x() * atlas->width, mesh.uvs[t[k]].y() * atlas->height);
+    }
+    const double area = TriangleArea2(q[0], q[1], q[2]);
+    const double x = (mesh.positions[t[0]].x() + mesh.positions[t[1]].x() + mesh.positions[t[2]].x()) / 3.0;
+    (x < 0.0 ? coarse : fine) += area;
+  }
+  EXPECT_NEAR(fine, 1.0 / (0.01 * 0.01), 1.0);
+  EXPECT_NEAR(coarse, 1.0 / (0.04 * 0.04), 1.0);
+
+  part.texel_size_at = [](const Eigen::Vector3d&) { return -1.0; };
+  auto bad = BuildTextureAtlas({part}, options);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message().find("texel size at a chart"), std::string::npos);
 }
 
 TEST(TextureAtlasTest, TexelSizeMatchesOnePixel) {

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <limits>
 #include <set>
+#include <string>
 
 #include "presight/predict/baselines.h"
 #include "presight/util/text.h"
@@ -16,6 +19,11 @@ Status AtlasMemoryOptions::Validate() const {
   if (!std::isfinite(texels_per_pixel) || texels_per_pixel <= 0.0 || !std::isfinite(min_distance) ||
       min_distance <= 0.0) {
     return Error(ErrorCode::kInvalidArgument, "display: atlas texels_per_pixel and min_distance must be > 0");
+  }
+  if (!(outside_factor >= 1.0) || !std::isfinite(outside_factor) || !(outside_margin_deg >= 0.0) ||
+      !(outside_margin_deg <= 60.0)) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "display: atlas outside_factor must be finite and >= 1, outside_margin_deg in [0, 60]");
   }
   render::AtlasBakeOptions bake;
   bake.older_weight = older_weight;
@@ -45,39 +53,61 @@ PredictiveDisplay::~PredictiveDisplay() = default;
 namespace {
 
 // Every part the scene can show (the initial snapshot, with the arm, and the parts hidden at first),
-// with the texel size that matches the nearest camera's resolution there.
+// with a texel size per chart that matches the nearest camera's resolution there.
 Result<photometry::TextureAtlas> LayOutAtlas(const model::Scene& scene, const model::SceneSnapshot& initial,
                                              const AtlasMemoryOptions& options) {
+  struct View {
+    Rigid3 camera_from_world;
+    Eigen::Vector3d centre;
+    double fx = 1.0;
+    double tan_x = 1.0, tan_y = 1.0;  // half field of view, widened by outside_margin_deg
+  };
+  std::vector<View> views;
+  for (const model::PosedCamera& camera : initial.cameras) {
+    const CameraModel& m = camera.spec.model;
+    const double margin = options.outside_margin_deg * M_PI / 180.0;
+    View v;
+    v.camera_from_world = camera.world_from_camera.Inverse();
+    v.centre = camera.world_from_camera.translation();
+    v.fx = m.fx;
+    v.tan_x = std::tan(std::min(1.5, std::atan(std::max(m.cx + 1.0, m.width - m.cx) / m.fx) + margin));
+    v.tan_y = std::tan(std::min(1.5, std::atan(std::max(m.cy + 1.0, m.height - m.cy) / m.fy) + margin));
+    views.push_back(v);
+  }
   std::vector<photometry::AtlasPart> parts;
   std::set<int> ids;
-  auto texel_size = [&](const model::TriangleMesh& mesh, const Rigid3& world_from_part) {
-    const Eigen::AlignedBox3d bounds = mesh.Bounds();
-    Eigen::AlignedBox3d world;
-    for (int corner = 0; corner < 8; ++corner) {
-      world.extend(world_from_part * bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(corner)));
+  auto add = [&](int part_id, const std::shared_ptr<const model::TriangleMesh>& mesh, const Rigid3& world_from_part) {
+    photometry::AtlasPart part;
+    part.part_id = part_id;
+    part.mesh = mesh;
+    if (views.empty()) {
+      part.texel_size = 0.005;
+    } else {
+      part.texel_size_at = [&views, &options, world_from_part](const Eigen::Vector3d& point_in_part) {
+        const Eigen::Vector3d p = world_from_part * point_in_part;
+        double best = std::numeric_limits<double>::infinity();
+        for (const View& v : views) {
+          // The distance to the point (the room around the cameras is not at distance 0); surfaces outside
+          // the camera's view are seen only when the head turns: coarser texels there.
+          const double distance = std::max(options.min_distance, (p - v.centre).norm());
+          const Eigen::Vector3d q = v.camera_from_world * p;
+          const bool outside = q.z() <= 0.0 || std::abs(q.x()) > v.tan_x * q.z() || std::abs(q.y()) > v.tan_y * q.z();
+          best =
+              std::min(best, (outside ? options.outside_factor : 1.0) * distance / (v.fx * options.texels_per_pixel));
+        }
+        return best;
+      };
     }
-    double best = 0.005;
-    bool found = false;
-    for (const model::PosedCamera& camera : initial.cameras) {
-      // The distance to the part's centre: the room around the cameras is not at distance 0.
-      const double distance =
-          std::max(options.min_distance, (world.center() - camera.world_from_camera.translation()).norm());
-      // Surfaces behind the camera are seen only when the head turns: coarser texels there.
-      const bool behind = (camera.world_from_camera.Inverse() * world.center()).z() < 0.0;
-      const double size = (behind ? 4.0 : 1.0) * distance / (camera.spec.model.fx * options.texels_per_pixel);
-      if (!found || size < best) best = size;
-      found = true;
-    }
-    return best;
+    parts.push_back(std::move(part));
   };
   for (const model::PosedPart& part : initial.parts) {
     if (part.mesh == nullptr || part.mesh->triangles.empty() || !ids.insert(part.part_id).second) continue;
-    parts.push_back({part.part_id, part.mesh, texel_size(*part.mesh, part.world_from_part)});
+    add(part.part_id, part.mesh, part.world_from_part);
   }
   for (const model::SceneObject& object : scene.objects) {
     for (const model::Part& part : object.parts) {
       if (part.mesh == nullptr || part.mesh->triangles.empty() || !ids.insert(part.part_id).second) continue;
-      parts.push_back({part.part_id, part.mesh, texel_size(*part.mesh, Rigid3())});
+      add(part.part_id, part.mesh, Rigid3());
     }
   }
   if (parts.empty()) return Error(ErrorCode::kInvalidArgument, "display: the model has no surface to texture");
@@ -111,8 +141,25 @@ Status PredictiveDisplay::DrawWith(Texturing texturing, const model::SceneSnapsh
   return renderer_->DrawProjective(snapshot, view, projective, target);
 }
 
+namespace {
+
+// The texturing named by PRESIGHT_TEXTURING ("atlas" or "projective"), or `fallback` when it is unset.
+Result<Texturing> TexturingFromEnvironment(Texturing fallback) {
+  const char* value = std::getenv("PRESIGHT_TEXTURING");
+  if (value == nullptr || *value == '\0') return fallback;
+  const std::string text(value);
+  if (text == "atlas") return Texturing::kAtlas;
+  if (text == "projective") return Texturing::kProjective;
+  return Error(ErrorCode::kInvalidArgument,
+               "display: PRESIGHT_TEXTURING must be 'atlas' or 'projective', not '" + text + "'");
+}
+
+}  // namespace
+
 Result<std::unique_ptr<PredictiveDisplay>> PredictiveDisplay::Create(const model::Scene& local_model,
-                                                                     const DisplayOptions& options) {
+                                                                     const DisplayOptions& requested) {
+  DisplayOptions options = requested;
+  PRESIGHT_ASSIGN_OR_RETURN(options.texturing, TexturingFromEnvironment(requested.texturing));
   PRESIGHT_TRY(options.Validate());
   PRESIGHT_TRY(local_model.Validate());
   std::unique_ptr<PredictiveDisplay> display(

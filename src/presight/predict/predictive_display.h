@@ -68,11 +68,15 @@ enum class Texturing {
 // fill of untextured pixels are those of DisplayOptions::projective, which mean the same there.
 struct AtlasMemoryOptions {
   photometry::AtlasOptions layout;  // atlas size limit, gutters, triangle splitting
-  // Texel size of a part: the distance of its centre from the nearest camera of the scene (at least min_distance)
-  // over (that camera's fx times texels_per_pixel), four times that for parts behind it, all scaled
-  // up together when the atlas is full (TextureAtlas::scale).
+  // Texel size of each chart (photometry::AtlasPart::texel_size_at): the distance of its centroid from
+  // the nearest camera of the scene (at least min_distance) over (that camera's fx times
+  // texels_per_pixel), outside_factor times that where the point lies outside the camera's field of view
+  // widened by outside_margin_deg on each side (seen only when the head turns), all scaled up together
+  // when the atlas is full (TextureAtlas::scale).
   double texels_per_pixel = 1.0;
-  double min_distance = 1.0;   // [m] (the sensor head's own parts and the arm near it: no finer)
+  double min_distance = 1.0;  // [m] (the sensor head's own parts and the arm near it: no finer)
+  double outside_factor = 4.0;
+  double outside_margin_deg = 10.0;
   double older_weight = 0.05;  // render::AtlasBakeOptions::older_weight
   int occluder_margin = 1;     // render::AtlasBakeOptions::occluder_margin
 
@@ -105,6 +109,9 @@ struct ReceiveResult {
 
 class PredictiveDisplay {
  public:
+  // The environment variable PRESIGHT_TEXTURING=atlas|projective, when set, overrides options.texturing
+  // (to run a harness that uses the default options with either path). Errors: invalid options, an
+  // invalid model, another value of PRESIGHT_TEXTURING (kInvalidArgument), the driver's (kInternal).
   static Result<std::unique_ptr<PredictiveDisplay>> Create(const model::Scene& local_model,
                                                            const DisplayOptions& options = {});
   ~PredictiveDisplay();

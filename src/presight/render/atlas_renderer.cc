@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <iterator>
 #include <limits>
 #include <opencv2/imgproc.hpp>
@@ -14,6 +15,9 @@
 
 namespace presight::render {
 namespace {
+
+// Gutter texels take the colour of the nearest chart texel within this many texels.
+constexpr int kRedirectRadius = 3;
 
 // Texture space: the atlas coordinates (u, v) in [0, 1] are the window position; v grows with the row.
 constexpr const char* kBakeVertexShader = R"(
@@ -166,6 +170,12 @@ void main() {
   vec3 fill = texelFetch(u_model_fill, at, 0).rgb;
   o_colour = sum.a > 0.0 ? vec4(clamp(sum.rgb / sum.a, 0.0, 1.0), 1.0) : vec4(fill, 0.0);
 }
+)";
+
+// The resolve over chart rectangles (atlas coordinates in a_uv).
+constexpr const char* kRectVertexShader = R"(
+layout(location = 2) in vec2 a_uv;
+void main() { gl_Position = vec4(a_uv * 2.0 - 1.0, 0.0, 1.0); }
 )";
 
 // The visibility map: camera-frame z.
@@ -351,6 +361,8 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
                             GlProgram::Build("atlas clear", version, kClearVertexShader, kClearFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(
       r->resolve_program_, GlProgram::Build("atlas resolve", version, kFullScreenVertexShader, kResolveFragmentShader));
+  PRESIGHT_ASSIGN_OR_RETURN(r->resolve_rects_program_, GlProgram::Build("atlas resolve (charts)", version,
+                                                                        kRectVertexShader, kResolveFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->depth_program_,
                             GlProgram::Build("atlas visibility", version, kDepthVertexShader, kDepthFragmentShader));
   for (int fill = 0; fill < 2; ++fill) {
@@ -369,6 +381,10 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   glProgramUniform1i(resolve.id(), resolve.Uniform("u_accumulation"), 0);
   glProgramUniform1i(resolve.id(), resolve.Uniform("u_model_fill"), 1);
   glProgramUniform1i(resolve.id(), resolve.Uniform("u_redirect"), 2);
+  const GlProgram& resolve_rects = r->resolve_rects_program_;
+  glProgramUniform1i(resolve_rects.id(), resolve_rects.Uniform("u_accumulation"), 0);
+  glProgramUniform1i(resolve_rects.id(), resolve_rects.Uniform("u_model_fill"), 1);
+  glProgramUniform1i(resolve_rects.id(), resolve_rects.Uniform("u_redirect"), 2);
   glCreateVertexArrays(1, &r->empty_vertex_array_);
 
   const int width = r->atlas_.width;
@@ -463,7 +479,8 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
       cv::Vec2w* out = redirect.ptr<cv::Vec2w>(y);
       for (int x = 0; x < width; ++x) {
         out[x] = cv::Vec2w(static_cast<uint16_t>(x), static_cast<uint16_t>(y));
-        if (a[x] == 0 && d[x] <= 3.0f && l[x] >= 0 && l[x] < static_cast<int>(position_of_label.size())) {
+        if (a[x] == 0 && d[x] <= static_cast<float>(kRedirectRadius) && l[x] >= 0 &&
+            l[x] < static_cast<int>(position_of_label.size())) {
           out[x] = position_of_label[l[x]];
         }
       }
@@ -472,6 +489,37 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
     glPixelStorei(GL_UNPACK_ROW_LENGTH, 0);
     glTextureSubImage2D(r->redirect_, 0, 0, 0, width, height, GL_RG_INTEGER, GL_UNSIGNED_SHORT, redirect.data);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  }
+
+  // The texels a chart's bake can change: those it covers and those redirected to them (within
+  // kRedirectRadius): its texel bounds widened by that radius.
+  for (const photometry::AtlasPartLayout& layout : r->atlas_.parts) {
+    model::TriangleMesh rects;
+    const model::TriangleMesh& mesh = *layout.mesh;
+    rects.positions.reserve(4 * mesh.triangles.size());
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      Eigen::Vector2f low = mesh.uvs[t[0]], high = mesh.uvs[t[0]];
+      for (int k = 1; k < 3; ++k) {
+        low = low.cwiseMin(mesh.uvs[t[k]]);
+        high = high.cwiseMax(mesh.uvs[t[k]]);
+      }
+      const float x0 = std::max(0.0f, std::floor(low.x() * width) - kRedirectRadius) / width;
+      const float y0 = std::max(0.0f, std::floor(low.y() * height) - kRedirectRadius) / height;
+      const float x1 = std::min(static_cast<float>(width), std::ceil(high.x() * width) + 1 + kRedirectRadius) / width;
+      const float y1 =
+          std::min(static_cast<float>(height), std::ceil(high.y() * height) + 1 + kRedirectRadius) / height;
+      const int base = rects.vertex_count();
+      for (const Eigen::Vector2f& corner :
+           {Eigen::Vector2f(x0, y0), Eigen::Vector2f(x1, y0), Eigen::Vector2f(x1, y1), Eigen::Vector2f(x0, y1)}) {
+        rects.positions.emplace_back(corner.x(), corner.y(), 0.0f);
+        rects.normals.emplace_back(0.0f, 0.0f, 1.0f);
+        rects.uvs.push_back(corner);
+      }
+      rects.triangles.emplace_back(base, base + 1, base + 2);
+      rects.triangles.emplace_back(base, base + 2, base + 3);
+    }
+    r->charts_ += mesh.triangle_count();
+    r->resolve_rects_[layout.part_id] = std::make_shared<const model::TriangleMesh>(std::move(rects));
   }
   PRESIGHT_TRY(r->Resolve());
   return r;
@@ -642,6 +690,8 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
   glBindTextureUnit(1, visibility_texture_);
   const Rigid3 camera_from_world = source.world_from_camera.Inverse();
   parts_baked_ = 0;
+  charts_baked_ = 0;
+  baked_runs_.clear();
   for (const model::PosedPart& part : snapshot_at_capture.parts) {
     if (std::find(options.untextured_part_ids.begin(), options.untextured_part_ids.end(), part.part_id) !=
         options.untextured_part_ids.end()) {
@@ -654,17 +704,98 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
     }
     const Rigid3 camera_from_part = camera_from_world * part.world_from_part;
     if (!MayBeInView(part.mesh->Bounds(), camera_from_part, v, source.near_plane)) continue;
+    if (options.cull_charts) {
+      VisibleRuns(*layout, camera_from_part, v, source.near_plane);
+      if (runs_.empty()) continue;
+    } else {
+      runs_.assign(1, {0, layout->mesh->triangle_count()});
+    }
     SetMatrix(bake, "u_source_from_part", camera_from_part.ToMatrix());
     const MeshBuffers& buffers = cache_.Mesh(layout->mesh);
     glBindVertexArray(buffers.vertex_array);
-    glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
+    run_counts_.clear();
+    run_offsets_.clear();
+    for (const auto& [first, count] : runs_) {
+      run_counts_.push_back(3 * count);
+      run_offsets_.push_back(reinterpret_cast<const void*>(static_cast<std::uintptr_t>(first) * 3 * sizeof(unsigned)));
+      charts_baked_ += count;
+    }
+    glMultiDrawElements(GL_TRIANGLES, run_counts_.data(), GL_UNSIGNED_INT, run_offsets_.data(),
+                        static_cast<GLsizei>(run_counts_.size()));
+    baked_runs_.emplace_back(part.part_id, runs_);
     ++parts_baked_;
   }
   glBindVertexArray(0);
   glDisable(GL_BLEND);
-  PRESIGHT_TRY(Resolve());
+  if (options.cull_charts) {
+    // Only the texels the drawn charts can change.
+    BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
+    glUseProgram(resolve_rects_program_.id());
+    glBindTextureUnit(0, accumulation_);
+    glBindTextureUnit(1, model_fill_);
+    glBindTextureUnit(2, redirect_);
+    for (const auto& [part_id, runs] : baked_runs_) {
+      const MeshBuffers& buffers = cache_.Mesh(resolve_rects_.at(part_id));
+      glBindVertexArray(buffers.vertex_array);
+      run_counts_.clear();
+      run_offsets_.clear();
+      for (const auto& [first, count] : runs) {
+        run_counts_.push_back(6 * count);
+        run_offsets_.push_back(
+            reinterpret_cast<const void*>(static_cast<std::uintptr_t>(first) * 6 * sizeof(unsigned)));
+      }
+      glMultiDrawElements(GL_TRIANGLES, run_counts_.data(), GL_UNSIGNED_INT, run_offsets_.data(),
+                          static_cast<GLsizei>(run_counts_.size()));
+    }
+    glBindVertexArray(0);
+  } else {
+    PRESIGHT_TRY(Resolve());
+  }
   ++bakes_;
   return OkStatus();
+}
+
+void AtlasRenderer::VisibleRuns(const photometry::AtlasPartLayout& layout, const Rigid3& camera_from_part,
+                                const CameraModel& view, double near_plane) {
+  // The bake shader discards a texel behind the near plane, one whose projection falls outside the
+  // visibility map (u < 0, u > width, v < 0, v > height: half-spaces through the camera centre) and one
+  // whose interpolated normal n = sum b_i n_i faces away from its point p = sum b_j p_j (dot(n, p) > 0
+  // whenever every dot(n_i, p_j) > 0). A triangle is skipped when all its vertices fail one test: each
+  // test is linear along the triangle, so then every texel of it fails too.
+  runs_.clear();
+  const model::TriangleMesh& mesh = *layout.mesh;
+  const Eigen::Matrix3d rotation = camera_from_part.rotation().toRotationMatrix();
+  const Eigen::Vector3d translation = camera_from_part.translation();
+  const double fx = view.fx, fy = view.fy, cx = view.cx, cy = view.cy;
+  const double w = view.width, h = view.height;
+  for (int t = 0; t < mesh.triangle_count(); ++t) {
+    const Eigen::Vector3i& tri = mesh.triangles[t];
+    Eigen::Vector3d p[3], n[3];
+    int behind = 0, left = 0, right = 0, top = 0, bottom = 0;
+    for (int k = 0; k < 3; ++k) {
+      p[k] = rotation * mesh.positions[tri[k]].cast<double>() + translation;
+      n[k] = rotation * mesh.normals[tri[k]].cast<double>();
+      behind += p[k].z() <= near_plane;
+      left += fx * p[k].x() + cx * p[k].z() < 0.0;
+      right += fx * p[k].x() + (cx - w) * p[k].z() > 0.0;
+      top += fy * p[k].y() + cy * p[k].z() < 0.0;
+      bottom += fy * p[k].y() + (cy - h) * p[k].z() > 0.0;
+    }
+    bool visible = behind < 3 && left < 3 && right < 3 && top < 3 && bottom < 3;
+    if (visible) {
+      bool away = true;
+      for (int i = 0; i < 3 && away; ++i) {
+        for (int j = 0; j < 3 && away; ++j) away = n[i].dot(p[j]) > 1e-9 * p[j].norm();
+      }
+      visible = !away;
+    }
+    if (!visible) continue;
+    if (!runs_.empty() && runs_.back().first + runs_.back().second == t) {
+      ++runs_.back().second;
+    } else {
+      runs_.emplace_back(t, 1);
+    }
+  }
 }
 
 Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const RenderCamera& camera,
@@ -777,6 +908,8 @@ AtlasStats AtlasRenderer::stats() const {
   s.bakes = bakes_;
   s.frames = frames_;
   s.parts_baked = parts_baked_;
+  s.charts_baked = charts_baked_;
+  s.charts = charts_;
   s.occupancy = atlas_.occupancy;
   return s;
 }

@@ -61,6 +61,10 @@ struct AtlasBakeOptions {
   int occluder_margin = 1;                 // [visibility-map pixels] around the projection checked for occluders
   double older_weight = 0.05;              // factor on what a texel held when a newer image sees it, (0, 1]
   std::vector<int> untextured_part_ids;    // parts that receive no texture
+  // Draw only the charts that can be seen (on the CPU: each triangle in front of the source camera,
+  // inside its view and facing it) and resolve only the texels they reach. false draws every chart of a
+  // part in view and resolves the whole atlas; the baked result is the same.
+  bool cull_charts = true;
 
   // kInvalidArgument naming the field: negative or non-finite tolerances, min_cos_angle outside [0, 1],
   // occluder_margin outside 0..4, older_weight outside (0, 1].
@@ -73,6 +77,8 @@ struct AtlasStats {
   int64_t bakes = 0;       // images baked
   int64_t frames = 0;      // Draw calls that drew
   int parts_baked = 0;     // parts in view in the last bake
+  int charts_baked = 0;    // charts (atlas triangles) drawn in the last bake
+  int charts = 0;          // in the atlas
   double occupancy = 0.0;  // of the layout
 };
 
@@ -114,7 +120,12 @@ class AtlasRenderer {
 
  private:
   AtlasRenderer() = default;
+  // Resolves the whole display atlas.
   Status Resolve();
+  // The runs [first, first + count) of a part's atlas triangles that the source camera (camera_from_part,
+  // the visibility map's pinhole model) can see, into runs_.
+  void VisibleRuns(const photometry::AtlasPartLayout& layout, const Rigid3& camera_from_part, const CameraModel& view,
+                   double near_plane);
   Status DrawVisibility(const model::SceneSnapshot& snapshot, const RenderCamera& camera);
 
   photometry::TextureAtlas atlas_;
@@ -123,6 +134,13 @@ class AtlasRenderer {
   GlProgram bake_program_;
   GlProgram clear_program_;
   GlProgram resolve_program_;
+  GlProgram resolve_rects_program_;  // the resolve over each chart's rectangle
+  // Per part: two triangles per atlas triangle covering the texels whose display value it can change.
+  std::map<int, std::shared_ptr<const model::TriangleMesh>> resolve_rects_;
+  std::vector<std::pair<int, int>> runs_;                                     // (first triangle, count)
+  std::vector<std::pair<int, std::vector<std::pair<int, int>>>> baked_runs_;  // per part baked: its runs
+  std::vector<int> run_counts_;
+  std::vector<const void*> run_offsets_;
   GlProgram depth_program_;
   std::array<GlProgram, 2> draw_programs_;  // [fill with model]
   unsigned accumulation_ = 0;               // RGBA16F
@@ -146,6 +164,8 @@ class AtlasRenderer {
   int64_t bakes_ = 0;
   int64_t frames_ = 0;
   int parts_baked_ = 0;
+  int charts_baked_ = 0;
+  int charts_ = 0;
 };
 
 }  // namespace presight::render

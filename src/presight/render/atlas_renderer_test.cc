@@ -107,7 +107,7 @@ model::SceneSnapshot Scene(bool with_box,
 
 photometry::TextureAtlas Layout(const model::SceneSnapshot& snapshot, double texel_size) {
   std::vector<photometry::AtlasPart> parts;
-  for (const model::PosedPart& part : snapshot.parts) parts.push_back({part.part_id, part.mesh, texel_size});
+  for (const model::PosedPart& part : snapshot.parts) parts.push_back({part.part_id, part.mesh, texel_size, nullptr});
   auto atlas = photometry::BuildTextureAtlas(parts);
   EXPECT_TRUE(atlas.ok()) << atlas.error().message();
   return *atlas;
@@ -273,6 +273,38 @@ TEST_F(AtlasRendererTest, TexelsSeenEarlierKeepTheirColourOutOfView) {
   // Forgetting the wall takes it back to untextured.
   (*atlas)->Forget({kWallId});
   EXPECT_EQ(Draw(**atlas, scene, camera).textured.CountValid(), 0);
+}
+
+// Culling charts on the CPU and resolving only what they reach bake the same atlas as drawing every chart
+// of every part in view and resolving all of it.
+TEST_F(AtlasRendererTest, CullingChartsDoesNotChangeTheBake) {
+  const model::SceneSnapshot scene = Scene(true);
+  photometry::AtlasOptions options;
+  options.max_edge = 0.2;
+  std::vector<photometry::AtlasPart> parts;
+  for (const model::PosedPart& part : scene.parts) parts.push_back({part.part_id, part.mesh, 0.01, nullptr});
+  auto layout = photometry::BuildTextureAtlas(parts, options);
+  ASSERT_TRUE(layout.ok()) << layout.error().message();
+  auto culled = AtlasRenderer::Create(*layout, scene);
+  auto full = AtlasRenderer::Create(*layout, scene);
+  ASSERT_TRUE(culled.ok() && full.ok());
+  AtlasBakeOptions all_charts;
+  all_charts.cull_charts = false;
+  for (const Eigen::Vector3d& at : {Eigen::Vector3d(0.0, -0.8, 0.0), Eigen::Vector3d(0.1, 0.5, 0.1)}) {
+    const RenderCamera camera = CameraAt(at);
+    const Image photo = Photograph(scene, camera).first;
+    ASSERT_TRUE((*culled)->Bake(Source(photo, camera), scene, {}).ok());
+    ASSERT_TRUE((*full)->Bake(Source(photo, camera), scene, all_charts).ok());
+    const AtlasStats culled_stats = (*culled)->stats();
+    EXPECT_GT(culled_stats.charts_baked, 0);
+    EXPECT_LT(culled_stats.charts_baked, (*full)->stats().charts_baked);
+    EXPECT_LE((*full)->stats().charts_baked, culled_stats.charts);
+    const auto [culled_image, culled_mask] = *(*culled)->ReadAtlas();
+    const auto [full_image, full_mask] = *(*full)->ReadAtlas();
+    EXPECT_GT(culled_mask.CountValid(), 0);
+    EXPECT_EQ(cv::norm(culled_image.mat(), full_image.mat(), cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::countNonZero(culled_mask.mat() != full_mask.mat()), 0);
+  }
 }
 
 TEST_F(AtlasRendererTest, BadInputIsRefused) {
