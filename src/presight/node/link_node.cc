@@ -26,6 +26,9 @@ using transport::QosProfile;
 std::size_t WireBytes(const transport::CompressedImageMessage& m) {
   return m.data.size() + m.format.size() + 96;
 }
+std::size_t WireBytes(const transport::TexturePatchMessage& m) {
+  return m.data.size() + m.format.size() + 120;
+}
 std::size_t WireBytes(const transport::JointStateMessage& m) {
   return 96 + 8 * (m.positions.size() + m.velocities.size() + m.efforts.size()) + 12 * m.names.size();
 }
@@ -195,6 +198,8 @@ Result<LinkReport> RunLink(const LinkOptions& options, const std::atomic<bool>& 
   PRESIGHT_TRY(add(down, TopicBridge<TaskStatusMessage>::Create(site, op, kTaskStatusTopic, CommandQos())));
   PRESIGHT_TRY(add(down, TopicBridge<SiteStatusMessage>::Create(site, op, kSiteStatusTopic, StateQos())));
   PRESIGHT_TRY(add(down, TopicBridge<ClockSyncMessage>::Create(site, op, kClockPongTopic, CommandQos())));
+  PRESIGHT_TRY(add(down, TopicBridge<ModelUpdateMessage>::Create(site, op, kModelUpdateTopic, CommandQos())));
+  PRESIGHT_TRY(add(down, TopicBridge<TexturePatchMessage>::Create(site, op, kTexturePatchTopic, ImageQos())));
 
   Direction uplink(options.uplink);
   Direction downlink(options.downlink);

@@ -16,7 +16,7 @@
 // Types: Writer<T> and Reader<T> exist for the message structs of messages.h (JointStateMessage,
 // ImageMessage, CompressedImageMessage, CameraInfoMessage, PoseStampedMessage, SetpointMessage,
 // TaskRequestMessage, TaskStatusMessage, ClockSyncMessage, AccuracyMessage, ImageReceiptMessage,
-// SiteStatusMessage); the generated types and
+// SiteStatusMessage, ModelUpdateMessage, TexturePatchMessage); the generated types and
 // the Cyclone headers stay inside the transport library.
 //
 // Topic names follow ROS 2: "rt/<name>" for a ROS topic "/<name>", so ROS 2 nodes on the Cyclone RMW
@@ -250,6 +250,8 @@ PRESIGHT_TRANSPORT_DECLARE_ENDPOINTS(ClockSyncMessage)
 PRESIGHT_TRANSPORT_DECLARE_ENDPOINTS(AccuracyMessage)
 PRESIGHT_TRANSPORT_DECLARE_ENDPOINTS(ImageReceiptMessage)
 PRESIGHT_TRANSPORT_DECLARE_ENDPOINTS(SiteStatusMessage)
+PRESIGHT_TRANSPORT_DECLARE_ENDPOINTS(ModelUpdateMessage)
+PRESIGHT_TRANSPORT_DECLARE_ENDPOINTS(TexturePatchMessage)
 #undef PRESIGHT_TRANSPORT_DECLARE_ENDPOINTS
 
 }  // namespace presight::transport

@@ -414,6 +414,31 @@ TEST(DdsTest, OtherMessageTypesRoundTrip) {
   ASSERT_EQ(images.size(), 1u);
   EXPECT_EQ(images[0].data, raw->data);
   EXPECT_EQ(images[0].encoding, "rgb8");
+
+  auto update_reader = MakeReader<ModelUpdateMessage>(participant, Topic("model_updates"), CommandQos());
+  auto update_writer = MakeWriter<ModelUpdateMessage>(participant, Topic("model_updates"), CommandQos());
+  const ModelUpdateMessage update{SiteTime(seconds(3)), "motor", "table", {0.1, -0.2, 0.3},
+                                  {0.0, 0.6, 0.0, 0.8}, 0.002,   0.01,    "stripe"};
+  ASSERT_TRUE(update_writer.Write(update).ok());
+  const auto updates = TakeAtLeast(update_reader, 1, seconds(10));
+  ASSERT_EQ(updates.size(), 1u);
+  EXPECT_EQ(updates[0].object, "motor");
+  EXPECT_EQ(updates[0].parent, "table");
+  EXPECT_EQ(updates[0].position, update.position);
+  EXPECT_EQ(updates[0].orientation_xyzw, update.orientation_xyzw);
+  EXPECT_EQ(updates[0].angle_sigma, 0.01);
+  EXPECT_EQ(updates[0].source, "stripe");
+
+  auto patch_reader = MakeReader<TexturePatchMessage>(participant, Topic("texture_patches"), StateQos());
+  auto patch_writer = MakeWriter<TexturePatchMessage>(participant, Topic("texture_patches"), StateQos());
+  const TexturePatchMessage patch{SiteTime(seconds(4)), 12, 32, 64, 16, 8, "png", {9, 8, 7, 6}};
+  ASSERT_TRUE(patch_writer.Write(patch).ok());
+  const auto patches = TakeAtLeast(patch_reader, 1, seconds(10));
+  ASSERT_EQ(patches.size(), 1u);
+  EXPECT_EQ(patches[0].part_id, 12u);
+  EXPECT_EQ(patches[0].y, 64u);
+  EXPECT_EQ(patches[0].height, 8u);
+  EXPECT_EQ(patches[0].data, patch.data);
 }
 
 }  // namespace

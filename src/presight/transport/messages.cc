@@ -215,4 +215,43 @@ Status Validate(const SiteStatusMessage& message) {
   return OkStatus();
 }
 
+Status Validate(const ModelUpdateMessage& message) {
+  constexpr std::string_view kType = "ModelUpdate";
+  if (message.object.empty() || message.parent.empty()) {
+    return Invalid(kType, fmt::format("object '{}' and parent '{}' must be named", message.object, message.parent));
+  }
+  for (double v : message.position) {
+    if (!std::isfinite(v)) return Invalid(kType, fmt::format("position of '{}' is not finite", message.object));
+  }
+  double norm2 = 0.0;
+  for (double v : message.orientation_xyzw) {
+    if (!std::isfinite(v)) return Invalid(kType, fmt::format("orientation of '{}' is not finite", message.object));
+    norm2 += v * v;
+  }
+  if (std::abs(std::sqrt(norm2) - 1.0) > 1e-3) {
+    return Invalid(kType, fmt::format("orientation of '{}' has norm {}; it must be a unit quaternion", message.object,
+                                      std::sqrt(norm2)));
+  }
+  if (!std::isfinite(message.position_sigma) || message.position_sigma < 0.0 || !std::isfinite(message.angle_sigma) ||
+      message.angle_sigma < 0.0) {
+    return Invalid(kType, fmt::format("standard deviations of '{}' must be finite and >= 0 (got {} m, {} rad)",
+                                      message.object, message.position_sigma, message.angle_sigma));
+  }
+  return OkStatus();
+}
+
+Status Validate(const TexturePatchMessage& message) {
+  constexpr std::string_view kType = "TexturePatch";
+  if (message.width == 0 || message.height == 0) {
+    return Invalid(kType, fmt::format("patch of part {} is {}x{}; it must be at least 1x1", message.part_id,
+                                      message.width, message.height));
+  }
+  if (message.format != "jpeg" && message.format != "png") {
+    return Invalid(kType,
+                   fmt::format("format '{}' of part {}'s patch must be jpeg or png", message.format, message.part_id));
+  }
+  if (message.data.empty()) return Invalid(kType, fmt::format("patch of part {} has no data", message.part_id));
+  return OkStatus();
+}
+
 }  // namespace presight::transport

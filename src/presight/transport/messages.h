@@ -192,4 +192,34 @@ struct SiteStatusMessage {
 };
 Status Validate(const SiteStatusMessage& message);
 
+// presight_msgs/ModelUpdate: the pose of `object` in `parent` (scene frame names, non-empty) measured
+// at `site_time`: position [m], unit quaternion (x, y, z, w; norm within 1e-3 of 1), standard
+// deviations of position [m] and angle [rad] (finite, >= 0), and the measuring method.
+struct ModelUpdateMessage {
+  SiteTime site_time;
+  std::string object;
+  std::string parent;
+  std::array<double, 3> position{};
+  std::array<double, 4> orientation_xyzw{0.0, 0.0, 0.0, 1.0};
+  double position_sigma = 0.0;
+  double angle_sigma = 0.0;
+  std::string source;
+};
+Status Validate(const ModelUpdateMessage& message);
+
+// presight_msgs/TexturePatch: texels [x, x + width) x [y, y + height) of part `part_id`'s texture
+// (width, height >= 1), coded as `format` ("jpeg" or "png", non-empty data), from the image taken at
+// `site_time`.
+struct TexturePatchMessage {
+  SiteTime site_time;
+  uint32_t part_id = 0;
+  uint32_t x = 0;
+  uint32_t y = 0;
+  uint32_t width = 0;
+  uint32_t height = 0;
+  std::string format;
+  std::vector<uint8_t> data;
+};
+Status Validate(const TexturePatchMessage& message);
+
 }  // namespace presight::transport

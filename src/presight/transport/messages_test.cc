@@ -114,6 +114,30 @@ TEST(MessagesTest, OtherValidations) {
   EXPECT_NE(Validate(info).error().message().find("p[11]"), std::string::npos);
 }
 
+TEST(MessagesTest, ModelUpdatesAndTexturePatchesAreChecked) {
+  ModelUpdateMessage update{SiteTime{}, "motor", "table", {0.1, 0.2, 0.3}, {0.0, 0.0, 0.0, 1.0}, 0.002, 0.01, "stripe"};
+  EXPECT_TRUE(Validate(update).ok());
+  update.orientation_xyzw = {0.0, 0.0, 0.0, 0.5};
+  EXPECT_NE(Validate(update).error().message().find("unit quaternion"), std::string::npos);
+  update.orientation_xyzw = {0.0, 0.0, 0.0, 1.0};
+  update.position_sigma = -1.0;
+  EXPECT_NE(Validate(update).error().message().find("standard deviations of 'motor'"), std::string::npos);
+  update.position_sigma = 0.0;
+  update.parent.clear();
+  EXPECT_FALSE(Validate(update).ok());
+
+  TexturePatchMessage patch{SiteTime{}, 7, 0, 0, 16, 16, "jpeg", {1, 2, 3}};
+  EXPECT_TRUE(Validate(patch).ok());
+  patch.width = 0;
+  EXPECT_NE(Validate(patch).error().message().find("at least 1x1"), std::string::npos);
+  patch.width = 16;
+  patch.format = "bmp";
+  EXPECT_NE(Validate(patch).error().message().find("jpeg or png"), std::string::npos);
+  patch.format = "png";
+  patch.data.clear();
+  EXPECT_NE(Validate(patch).error().message().find("no data"), std::string::npos);
+}
+
 TEST(ImageMessagesTest, JpegMessageDecodesToTheImage) {
   const Image image = Gradient(32, 24);
   auto message = ToJpegMessage(image, Header{SiteTimeFromSeconds(1.0), "camera"}, 95);

@@ -455,6 +455,56 @@ struct Codec<SiteStatusMessage> {
   }
 };
 
+template <>
+struct Codec<ModelUpdateMessage> {
+  static constexpr std::string_view kType = "presight_msgs/msg/ModelUpdate";
+  static void Encode(const ModelUpdateMessage& m, Encoder& e) {
+    e.Time(m.site_time);
+    e.String(m.object);
+    e.String(m.parent);
+    for (double v : m.position) e.F64(v);
+    for (double v : m.orientation_xyzw) e.F64(v);
+    e.F64(m.position_sigma);
+    e.F64(m.angle_sigma);
+    e.String(m.source);
+  }
+  static void Decode(Decoder& d, ModelUpdateMessage& m) {
+    m.site_time = d.Time("site_time");
+    d.String("object", m.object);
+    d.String("parent", m.parent);
+    for (double& v : m.position) v = d.F64("position");
+    for (double& v : m.orientation_xyzw) v = d.F64("orientation");
+    m.position_sigma = d.F64("position_sigma");
+    m.angle_sigma = d.F64("angle_sigma");
+    d.String("source", m.source);
+  }
+};
+
+template <>
+struct Codec<TexturePatchMessage> {
+  static constexpr std::string_view kType = "presight_msgs/msg/TexturePatch";
+  static void Encode(const TexturePatchMessage& m, Encoder& e) {
+    e.Time(m.site_time);
+    e.U32(m.part_id);
+    e.U32(m.x);
+    e.U32(m.y);
+    e.U32(m.width);
+    e.U32(m.height);
+    e.String(m.format);
+    e.Bytes(m.data);
+  }
+  static void Decode(Decoder& d, TexturePatchMessage& m) {
+    m.site_time = d.Time("site_time");
+    m.part_id = d.U32("part_id");
+    m.x = d.U32("x");
+    m.y = d.U32("y");
+    m.width = d.U32("width");
+    m.height = d.U32("height");
+    d.String("format", m.format);
+    d.Bytes("data", m.data);
+  }
+};
+
 // ---------------------------------------------------------------------------------------------
 // SQLite helpers.
 
@@ -878,6 +928,8 @@ PRESIGHT_TRANSPORT_DEFINE_RECORDING(ClockSyncMessage)
 PRESIGHT_TRANSPORT_DEFINE_RECORDING(AccuracyMessage)
 PRESIGHT_TRANSPORT_DEFINE_RECORDING(ImageReceiptMessage)
 PRESIGHT_TRANSPORT_DEFINE_RECORDING(SiteStatusMessage)
+PRESIGHT_TRANSPORT_DEFINE_RECORDING(ModelUpdateMessage)
+PRESIGHT_TRANSPORT_DEFINE_RECORDING(TexturePatchMessage)
 #undef PRESIGHT_TRANSPORT_DEFINE_RECORDING
 
 }  // namespace presight::transport

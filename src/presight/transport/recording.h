@@ -36,7 +36,8 @@
 // Types: Append and Read exist for the message structs of messages.h (JointStateMessage,
 // ImageMessage, CompressedImageMessage, CameraInfoMessage, PoseStampedMessage, SetpointMessage,
 // TaskRequestMessage, TaskStatusMessage, ClockSyncMessage, AccuracyMessage, ImageReceiptMessage,
-// SiteStatusMessage), instantiated in recording.cc; no SQLite header is included here.
+// SiteStatusMessage, ModelUpdateMessage, TexturePatchMessage), instantiated in recording.cc; no SQLite header is
+// included here.
 #pragma once
 
 #include <chrono>
@@ -177,6 +178,8 @@ PRESIGHT_TRANSPORT_DECLARE_RECORDING(ClockSyncMessage)
 PRESIGHT_TRANSPORT_DECLARE_RECORDING(AccuracyMessage)
 PRESIGHT_TRANSPORT_DECLARE_RECORDING(ImageReceiptMessage)
 PRESIGHT_TRANSPORT_DECLARE_RECORDING(SiteStatusMessage)
+PRESIGHT_TRANSPORT_DECLARE_RECORDING(ModelUpdateMessage)
+PRESIGHT_TRANSPORT_DECLARE_RECORDING(TexturePatchMessage)
 #undef PRESIGHT_TRANSPORT_DECLARE_RECORDING
 
 }  // namespace presight::transport

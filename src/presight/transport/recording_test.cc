@@ -207,6 +207,34 @@ void ExpectSame(const SiteStatusMessage& a, const SiteStatusMessage& b) {
   EXPECT_EQ(a.message, b.message);
 }
 
+ModelUpdateMessage MakeModelUpdate() {
+  return ModelUpdateMessage{At(5), "motor", "table", {0.1, 0.2, 0.3}, {0.0, 0.0, 0.6, 0.8}, 0.002, 0.017, "stereo"};
+}
+void ExpectSame(const ModelUpdateMessage& a, const ModelUpdateMessage& b) {
+  EXPECT_EQ(a.site_time, b.site_time);
+  EXPECT_EQ(a.object, b.object);
+  EXPECT_EQ(a.parent, b.parent);
+  EXPECT_EQ(a.position, b.position);
+  EXPECT_EQ(a.orientation_xyzw, b.orientation_xyzw);
+  EXPECT_EQ(a.position_sigma, b.position_sigma);
+  EXPECT_EQ(a.angle_sigma, b.angle_sigma);
+  EXPECT_EQ(a.source, b.source);
+}
+
+TexturePatchMessage MakeTexturePatch() {
+  return TexturePatchMessage{At(6), 3, 10, 20, 4, 2, "jpeg", {255, 216, 1}};
+}
+void ExpectSame(const TexturePatchMessage& a, const TexturePatchMessage& b) {
+  EXPECT_EQ(a.site_time, b.site_time);
+  EXPECT_EQ(a.part_id, b.part_id);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.height, b.height);
+  EXPECT_EQ(a.format, b.format);
+  EXPECT_EQ(a.data, b.data);
+}
+
 std::string RecordingPath(const std::string& name = "session.presight") {
   return testing::TempDir() + "/" + name;
 }
@@ -257,7 +285,9 @@ TEST(RecordingTest, EveryMessageTypeRoundTrips) {
     AppendTwice(*recorder, kAccuracyTopic, MakeAccuracy());
     AppendTwice(*recorder, kImageReceiptTopic, MakeImageReceipt());
     AppendTwice(*recorder, kSiteStatusTopic, MakeSiteStatus());
-    EXPECT_EQ(recorder->rows_appended(), 24);
+    AppendTwice(*recorder, kModelUpdateTopic, MakeModelUpdate());
+    AppendTwice(*recorder, kTexturePatchTopic, MakeTexturePatch());
+    EXPECT_EQ(recorder->rows_appended(), 28);
     ASSERT_TRUE(recorder->Flush().ok());
   }
   auto recording = Recording::Open(path);
@@ -274,10 +304,12 @@ TEST(RecordingTest, EveryMessageTypeRoundTrips) {
   ExpectTwice(*recording, kAccuracyTopic, MakeAccuracy());
   ExpectTwice(*recording, kImageReceiptTopic, MakeImageReceipt());
   ExpectTwice(*recording, kSiteStatusTopic, MakeSiteStatus());
+  ExpectTwice(*recording, kModelUpdateTopic, MakeModelUpdate());
+  ExpectTwice(*recording, kTexturePatchTopic, MakeTexturePatch());
 
   auto topics = recording->Topics();
   ASSERT_TRUE(topics.ok()) << topics.error().message();
-  ASSERT_EQ(topics->size(), 12u);
+  ASSERT_EQ(topics->size(), 14u);
   EXPECT_EQ((*topics)[0].topic, kJointStateTopic);
   EXPECT_EQ((*topics)[0].type, "sensor_msgs/msg/JointState");
   EXPECT_EQ((*topics)[0].count, 2);

@@ -303,9 +303,10 @@ Status MakeFolder(const fs::path& path) {
 
 const std::vector<SecurityRole>& SecurityRoles() {
   static const std::vector<SecurityRole> roles = [] {
-    const std::vector<std::string> to_operator = {
-        kJointStateTopic,       kToolPoseTopic,   kCameraPoseTopic, kSiteStatusTopic, kCameraImageTopic,
-        kCameraCompressedTopic, kCameraInfoTopic, kTaskStatusTopic, kClockPongTopic,  kAccuracyTopic};
+    const std::vector<std::string> to_operator = {kJointStateTopic, kToolPoseTopic,    kCameraPoseTopic,
+                                                  kSiteStatusTopic, kCameraImageTopic, kCameraCompressedTopic,
+                                                  kCameraInfoTopic, kTaskStatusTopic,  kClockPongTopic,
+                                                  kAccuracyTopic,   kModelUpdateTopic, kTexturePatchTopic};
     const std::vector<std::string> to_site = {kSetpointTopic, kTaskRequestTopic, kImageReceiptTopic, kClockPingTopic};
     std::vector<std::string> everything = to_operator;
     everything.insert(everything.end(), to_site.begin(), to_site.end());
@@ -318,7 +319,7 @@ const std::vector<SecurityRole>& SecurityRoles() {
         {"observer",
          {},
          {kCameraImageTopic, kCameraCompressedTopic, kCameraInfoTopic, kCameraPoseTopic, kJointStateTopic,
-          kToolPoseTopic, kSiteStatusTopic, kAccuracyTopic}},
+          kToolPoseTopic, kSiteStatusTopic, kAccuracyTopic, kModelUpdateTopic, kTexturePatchTopic}},
     };
   }();
   return roles;

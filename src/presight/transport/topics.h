@@ -5,8 +5,8 @@
 namespace presight::transport {
 
 // Operator -> site.
-inline constexpr const char* kSetpointTopic = "rt/presight/setpoints";        // SetpointMessage, SetpointQos
-inline constexpr const char* kTaskRequestTopic = "rt/presight/task_request";  // TaskRequestMessage, CommandQos
+inline constexpr const char* kSetpointTopic = "rt/presight/setpoints";           // SetpointMessage, SetpointQos
+inline constexpr const char* kTaskRequestTopic = "rt/presight/task_request";     // TaskRequestMessage, CommandQos
 inline constexpr const char* kImageReceiptTopic = "rt/presight/image_receipts";  // ImageReceiptMessage, CommandQos(32)
 // Site -> operator.
 inline constexpr const char* kTaskStatusTopic = "rt/presight/task_status";  // TaskStatusMessage, CommandQos
@@ -21,6 +21,10 @@ inline constexpr const char* kCameraCompressedTopic = "rt/camera/image_raw/compr
 inline constexpr const char* kCameraInfoTopic = "rt/camera/camera_info";                 // CameraInfoMessage, StateQos
 // Evaluation (either side) -> operator.
 inline constexpr const char* kAccuracyTopic = "rt/presight/accuracy";  // AccuracyMessage, StateQos
+// Model building (site -> operator): measured object poses and texture patches. Defined on the wire
+// and in recordings; their producers (the reconstruction from stereo and laser stripes) come later.
+inline constexpr const char* kModelUpdateTopic = "rt/presight/model_updates";     // ModelUpdateMessage, CommandQos
+inline constexpr const char* kTexturePatchTopic = "rt/presight/texture_patches";  // TexturePatchMessage, ImageQos
 // Clock sync: clock_sync.h's kClockPingTopic and kClockPongTopic (ClockSyncMessage, CommandQos).
 
 }  // namespace presight::transport

@@ -334,4 +334,63 @@ Result<SiteStatusMessage> Wire<SiteStatusMessage>::FromWire(const Sample& sample
   return message;
 }
 
+// presight_msgs/ModelUpdate
+
+Status Wire<ModelUpdateMessage>::ToWire(const ModelUpdateMessage& message, Sample& sample, Scratch& /*scratch*/) {
+  sample.site_time_ns = message.site_time.time_since_epoch().count();
+  sample.object = ViewString(message.object);
+  sample.parent = ViewString(message.parent);
+  sample.px = message.position[0];
+  sample.py = message.position[1];
+  sample.pz = message.position[2];
+  sample.qx = message.orientation_xyzw[0];
+  sample.qy = message.orientation_xyzw[1];
+  sample.qz = message.orientation_xyzw[2];
+  sample.qw = message.orientation_xyzw[3];
+  sample.position_sigma = message.position_sigma;
+  sample.angle_sigma = message.angle_sigma;
+  sample.source = ViewString(message.source);
+  return OkStatus();
+}
+
+Result<ModelUpdateMessage> Wire<ModelUpdateMessage>::FromWire(const Sample& sample) {
+  ModelUpdateMessage message;
+  message.site_time = SiteTime(Duration(sample.site_time_ns));
+  message.object = CopyString(sample.object);
+  message.parent = CopyString(sample.parent);
+  message.position = {sample.px, sample.py, sample.pz};
+  message.orientation_xyzw = {sample.qx, sample.qy, sample.qz, sample.qw};
+  message.position_sigma = sample.position_sigma;
+  message.angle_sigma = sample.angle_sigma;
+  message.source = CopyString(sample.source);
+  return message;
+}
+
+// presight_msgs/TexturePatch
+
+Status Wire<TexturePatchMessage>::ToWire(const TexturePatchMessage& message, Sample& sample, Scratch& /*scratch*/) {
+  sample.site_time_ns = message.site_time.time_since_epoch().count();
+  sample.part_id = message.part_id;
+  sample.x = message.x;
+  sample.y = message.y;
+  sample.width = message.width;
+  sample.height = message.height;
+  sample.format = ViewString(message.format);
+  sample.data = View<dds_sequence_uint8>(message.data);
+  return OkStatus();
+}
+
+Result<TexturePatchMessage> Wire<TexturePatchMessage>::FromWire(const Sample& sample) {
+  TexturePatchMessage message;
+  message.site_time = SiteTime(Duration(sample.site_time_ns));
+  message.part_id = sample.part_id;
+  message.x = sample.x;
+  message.y = sample.y;
+  message.width = sample.width;
+  message.height = sample.height;
+  message.format = CopyString(sample.format);
+  PRESIGHT_ASSIGN_OR_RETURN(message.data, Copy<uint8_t>(sample.data, "data"));
+  return message;
+}
+
 }  // namespace presight::transport::internal

@@ -52,6 +52,8 @@ PRESIGHT_TRANSPORT_WIRE(ClockSyncMessage, presight_msgs_msg_dds__ClockSync_)
 PRESIGHT_TRANSPORT_WIRE(AccuracyMessage, presight_msgs_msg_dds__Accuracy_)
 PRESIGHT_TRANSPORT_WIRE(ImageReceiptMessage, presight_msgs_msg_dds__ImageReceipt_)
 PRESIGHT_TRANSPORT_WIRE(SiteStatusMessage, presight_msgs_msg_dds__SiteStatus_)
+PRESIGHT_TRANSPORT_WIRE(ModelUpdateMessage, presight_msgs_msg_dds__ModelUpdate_)
+PRESIGHT_TRANSPORT_WIRE(TexturePatchMessage, presight_msgs_msg_dds__TexturePatch_)
 #undef PRESIGHT_TRANSPORT_WIRE
 
 }  // namespace presight::transport::internal
