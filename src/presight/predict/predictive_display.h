@@ -84,8 +84,9 @@ struct AtlasMemoryOptions {
 };
 
 struct DisplayOptions {
-  // Projective stays the default until the texture-space memory matches its quality (docs/benchmarks.md).
-  Texturing texturing = Texturing::kProjective;
+  // The texture-space memory is the default: in the closed-loop harness it scores above the projective
+  // keyframes (PSNR and SSIM) at a cheaper frame (docs/benchmarks.md).
+  Texturing texturing = Texturing::kAtlas;
   // Keep (and feed) both memories, so RenderWith can draw either (comparisons in one process). Without
   // it, only the chosen one is built.
   bool keep_both_memories = false;
