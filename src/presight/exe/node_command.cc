@@ -243,7 +243,7 @@ void RegisterNodeCommands(CommandRegistry& registry) {
     auto a = std::make_shared<NodeArguments>();
     auto o = std::make_shared<node::LinkOptions>();
     struct LinkArgs {
-      double delay = 0.5, jitter = 0.0, bandwidth = 20e6, loss = 0.0;
+      double delay = 0.5, jitter = 0.0, bandwidth = 20e6, loss = 0.0, reorder = 0.0;
       double up_bandwidth = 0.0;
       std::string outages;
       uint64_t seed = 1;
@@ -260,6 +260,14 @@ void RegisterNodeCommands(CommandRegistry& registry) {
           if (!down.ok()) return ReportError(down.error());
           auto up = ParseLink(l->delay, l->jitter, l->up_bandwidth, l->loss, l->outages, l->seed + 1);
           if (!up.ok()) return ReportError(up.error());
+          if (l->reorder > 0.0) {
+            // Jitter reorders samples, and some are held back one jitter interval more.
+            for (transport::LinkConfig* link : {&*down, &*up}) {
+              link->preserve_order = false;
+              link->reorder_probability = l->reorder;
+              if (Status s = link->Validate(); !s.ok()) return ReportError(s.error().WithContext("--reorder"));
+            }
+          }
           o->downlink = *down;
           o->uplink = *up;
           auto config = DdsConfig(*a, "link");
@@ -280,6 +288,9 @@ void RegisterNodeCommands(CommandRegistry& registry) {
         ->capture_default_str();
     app->add_option("--uplink-bandwidth", l->up_bandwidth, "Uplink rate [bit/s]; 0 = unlimited")->capture_default_str();
     app->add_option("--loss", l->loss, "Packet loss probability, both directions")->capture_default_str();
+    app->add_option("--reorder", l->reorder,
+                    "Probability that a sample is held back (and samples reordered by the jitter); 0 keeps order")
+        ->capture_default_str();
     app->add_option("--outages", l->outages, "Outages of both directions as start,end pairs [s of site time]");
     app->add_option("--seed", l->seed, "Seed of jitter and loss")->capture_default_str();
   }

@@ -1,6 +1,8 @@
 // The site node (`presight site`): the robot's controller and the sensor head, here on the simulated
-// work cell (the Embree renderer and the PUMA's control stack); the seam for hardware drivers is
-// robot::RobotArm and the camera frames this node publishes.
+// work cell (the Embree renderer and the PUMA's control stack). The commands go to a
+// robot::JointController, the same one robot/control_loop.h runs against a real arm's hardware
+// interface; this node steps it with the simulated plant in site time. Hardware drivers (that control
+// loop on the arm's interface, a camera driver in place of the renderer) are not wired in yet.
 //
 // On its DDS domain it
 //   takes   setpoints (rt/presight/setpoints) and gives each to the joint controller, which applies it
