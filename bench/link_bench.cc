@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "presight/image/image.h"
+#include "presight/image/test_pattern.h"
 #include "presight/node/link_node.h"
 #include "presight/node/session_clock.h"
 #include "presight/transport/dds.h"
@@ -94,22 +95,9 @@ Result<BenchOptions> ParseArguments(int argc, char** argv) {
   return options;
 }
 
-// The textured 640x480 picture of transport_bench.cc (gradients, blocks, rings and sensor noise).
+// The camera-like test picture (image/test_pattern.h).
 Image CameraImage() {
-  cv::Mat mat(480, 640, CV_8UC3);
-  std::mt19937_64 rng(20261213);
-  std::normal_distribution<double> noise(0.0, 3.0);
-  for (int y = 0; y < mat.rows; ++y) {
-    for (int x = 0; x < mat.cols; ++x) {
-      const double block = ((x / 48 + y / 40) % 3) * 25.0;
-      const double ring = 30.0 * std::sin(std::hypot(x - 400.0, y - 200.0) / 9.0);
-      mat.at<cv::Vec3b>(y, x) = cv::Vec3b(
-          cv::saturate_cast<uint8_t>(50.0 + 120.0 * x / 640.0 + block + noise(rng)),
-          cv::saturate_cast<uint8_t>(70.0 + 100.0 * y / 480.0 + ring + noise(rng)),
-          cv::saturate_cast<uint8_t>(110.0 + 50.0 * std::sin((x + 2.0 * y) / 53.0) + 0.5 * block + noise(rng)));
-    }
-  }
-  return Image(mat);
+  return CameraTestPattern();
 }
 
 double Percentile(std::vector<double> values, double p) {

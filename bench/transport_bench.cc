@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "presight/image/image_io.h"
+#include "presight/image/test_pattern.h"
 #include "presight/transport/dds.h"
 #include "presight/transport/image_messages.h"
 #include "presight/transport/recording.h"
@@ -25,25 +26,9 @@
 namespace presight::transport {
 namespace {
 
-// The textured 640x480 picture of adaptive_coding_test.cc: gradients, blocks, rings and sensor noise
-// (about 36 kB as JPEG at quality 85).
+// The camera-like test picture (image/test_pattern.h), made once.
 const Image& CameraImage() {
-  static const Image image = [] {
-    cv::Mat mat(480, 640, CV_8UC3);
-    std::mt19937_64 rng(20261213);
-    std::normal_distribution<double> noise(0.0, 3.0);
-    for (int y = 0; y < mat.rows; ++y) {
-      for (int x = 0; x < mat.cols; ++x) {
-        const double block = ((x / 48 + y / 40) % 3) * 25.0;
-        const double ring = 30.0 * std::sin(std::hypot(x - 400.0, y - 200.0) / 9.0);
-        mat.at<cv::Vec3b>(y, x) = cv::Vec3b(
-            cv::saturate_cast<uint8_t>(50.0 + 120.0 * x / 640.0 + block + noise(rng)),
-            cv::saturate_cast<uint8_t>(70.0 + 100.0 * y / 480.0 + ring + noise(rng)),
-            cv::saturate_cast<uint8_t>(110.0 + 50.0 * std::sin((x + 2.0 * y) / 53.0) + 0.5 * block + noise(rng)));
-      }
-    }
-    return Image(mat);
-  }();
+  static const Image image = CameraTestPattern();
   return image;
 }
 

@@ -1,7 +1,7 @@
 # image: the image type (views of OpenCV matrices), image files and codecs, quality metrics.
 presight_add_library(image
-  SRCS image.cc image_io.cc quality.cc colour.cc
-  HDRS image.h image_io.h quality.h colour.h
+  SRCS image.cc image_io.cc quality.cc colour.cc test_pattern.cc
+  HDRS image.h image_io.h quality.h colour.h test_pattern.h
   DEPS presight::util opencv_core opencv_imgproc
   PRIVATE_DEPS opencv_imgcodecs)
 
