@@ -27,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "child_process.h"
 #include "presight/transport/dds.h"
 #include "presight/transport/security.h"
 #include "presight/transport/topics.h"
@@ -34,62 +35,13 @@
 namespace presight::transport {
 namespace {
 
+using presight::testing::Child;
+using presight::testing::Fail;
+using presight::testing::TestDomain;
+
 namespace fs = std::filesystem;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
-
-uint32_t TestDomain() {
-  return static_cast<uint32_t>(getpid() % 200 + 20);
-}
-
-// A forked child running `body`, exiting with its return value; killed if not joined.
-class Child {
- public:
-  explicit Child(const std::function<int()>& body) {
-    std::fflush(nullptr);
-    pid_ = fork();
-    PRESIGHT_CHECK(pid_ >= 0, "fork failed");
-    if (pid_ == 0) _exit(body());
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  ~Child() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-
-  // Whether the child has exited (its status is kept for Join).
-  bool Exited() {
-    if (exited_) return true;
-    int status = 0;
-    if (waitpid(pid_, &status, WNOHANG) != pid_) return false;
-    exited_ = true;
-    status_ = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return true;
-  }
-  // The child's exit status (-1 when it did not exit normally).
-  int Join() {
-    if (!exited_) {
-      int status = 0;
-      status_ = waitpid(pid_, &status, 0) == pid_ && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      exited_ = true;
-    }
-    pid_ = 0;
-    return status_;
-  }
-
- private:
-  pid_t pid_ = 0;
-  bool exited_ = false;
-  int status_ = -1;
-};
-
-int Fail(int code, const Error& error) {
-  std::fprintf(stderr, "child: %s\n", error.message().c_str());
-  return code;
-}
 
 // Setpoint positions that are easy to find in captured bytes: six doubles, little-endian on the
 // wire (CDR of this machine). `tag` (position[0]) tells the senders apart.

@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "child_process.h"
 #include "presight/transport/clock_sync.h"
 #include "presight/transport/dds.h"
 #include "presight/transport/image_messages.h"
@@ -23,50 +24,14 @@
 namespace presight::transport {
 namespace {
 
+using presight::testing::Child;
+using presight::testing::Fail;
+using presight::testing::TestDomain;
+
 using std::chrono::milliseconds;
 using std::chrono::seconds;
 
 constexpr int kJointStates = 10;
-
-uint32_t TestDomain() {
-  return static_cast<uint32_t>(getpid() % 200 + 20);
-}
-
-// A forked child running `body`, exiting with its return value. A child not joined (the test gave
-// up early) is killed when this goes out of scope.
-class Child {
- public:
-  explicit Child(const std::function<int()>& body) {
-    std::fflush(nullptr);
-    pid_ = fork();
-    PRESIGHT_CHECK(pid_ >= 0, "fork failed");
-    if (pid_ == 0) _exit(body());
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-  ~Child() {
-    if (pid_ > 0) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, nullptr, 0);
-    }
-  }
-
-  // The child's exit status (-1 when it did not exit normally).
-  int Join() {
-    int status = 0;
-    const pid_t pid = std::exchange(pid_, 0);
-    if (waitpid(pid, &status, 0) != pid) return -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-
- private:
-  pid_t pid_ = 0;
-};
-
-int Fail(int code, const Error& error) {
-  std::fprintf(stderr, "child: %s\n", error.message().c_str());
-  return code;
-}
 
 Image Pattern() {
   Image image(24, 16, PixelFormat::kRgb8);

@@ -228,7 +228,7 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       images.push_back(std::move(image));
     }
     // The site sends every image taken up to now.
-    for (; replay == nullptr;) {
+    while (replay == nullptr) {
       const double t_r = next_image / config.image_rate;
       if (t_r > t_p + 1e-9) break;
       PRESIGHT_ASSIGN_OR_RETURN(const model::SceneState state, truth_state(t_r));

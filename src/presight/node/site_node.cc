@@ -245,7 +245,6 @@ Result<SiteReport> RunSite(const SiteOptions& options, const std::atomic<bool>& 
   double next_joint_state = 0.0;
   double next_status = 0.0;
   bool was_alive = false;
-  robot::ControlMode previous_mode = controller.control_state().mode;
   int64_t watchdog_trips = 0;
   std::optional<DeadmanStop> stopping;                              // a deadman stop not yet at rest
   std::optional<double> last_deadman_at;                            // site time of the latest deadman stop's start
@@ -409,7 +408,6 @@ Result<SiteReport> RunSite(const SiteOptions& options, const std::atomic<bool>& 
         const auto it = submitted.find(s.last_sequence_applied);
         report.deadman_stops.back().first_setpoint_after = it != submitted.end() ? it->second.first : t;
       }
-      previous_mode = s.mode;
       if (t + 1e-9 >= next_timeline) {
         const Status added = timeline.AddRobotState(t, s.q_measured);
         if (!added.ok()) spdlog::warn("site: {}", added.error().message());
@@ -432,7 +430,6 @@ Result<SiteReport> RunSite(const SiteOptions& options, const std::atomic<bool>& 
     }
     std::this_thread::sleep_for(kPoll);
   }
-  (void)previous_mode;
   stop_camera();
   if (!failure.ok()) return failure.error();
   report.site_seconds = Seconds(simulation.now().time_since_epoch());

@@ -70,7 +70,6 @@ struct SiteReport {
   // Setpoints received after a deadman stop, stamped before it: the outage's stale commands. None of
   // them is ever applied.
   int64_t stale_after_outage = 0;
-  int64_t stale_applied = 0;  // must stay 0
   int64_t task_requests = 0;
   int64_t duplicate_requests = 0;
   int images_sent = 0;

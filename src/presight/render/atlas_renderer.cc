@@ -610,22 +610,7 @@ Status AtlasRenderer::DrawVisibility(const model::SceneSnapshot& snapshot, const
 Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot& snapshot_at_capture,
                            const AtlasBakeOptions& options) {
   PRESIGHT_TRY(options.Validate());
-  if (source.image.format() != PixelFormat::kRgb8) {
-    return Error(ErrorCode::kInvalidArgument,
-                 "atlas: a source image must be rgb8, not " + std::string(PixelFormatName(source.image.format())));
-  }
-  PRESIGHT_TRY(source.camera.Validate());
-  if (source.image.width() != source.camera.width || source.image.height() != source.camera.height) {
-    return Error(ErrorCode::kInvalidArgument,
-                 "atlas: source image size " + SizeText(source.image.width(), source.image.height()) +
-                     " differs from its camera's " + SizeText(source.camera.width, source.camera.height));
-  }
-  if (!source.valid.empty() &&
-      (source.valid.width() != source.image.width() || source.valid.height() != source.image.height())) {
-    return Error(ErrorCode::kInvalidArgument,
-                 "atlas: source mask size " + SizeText(source.valid.width(), source.valid.height()) +
-                     " differs from the image size " + SizeText(source.image.width(), source.image.height()));
-  }
+  PRESIGHT_TRY(ValidateSourceImage(source, "atlas"));
   RenderCamera visibility_camera;
   visibility_camera.model = CoveringPinholeCamera(source.camera);
   visibility_camera.world_from_camera = source.world_from_camera;

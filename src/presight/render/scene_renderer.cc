@@ -429,28 +429,34 @@ Status SceneRenderer::DrawModel(const model::SceneSnapshot& snapshot, const Rend
   return OkStatus();
 }
 
+Status ValidateSourceImage(const SourceImage& source, std::string_view context) {
+  const std::string prefix = context.empty() ? std::string() : std::string(context) + ": ";
+  if (source.image.format() != PixelFormat::kRgb8) {
+    return Error(ErrorCode::kInvalidArgument,
+                 prefix + "a source image must be rgb8, not " + std::string(PixelFormatName(source.image.format())));
+  }
+  PRESIGHT_TRY(source.camera.Validate());
+  if (source.image.width() != source.camera.width || source.image.height() != source.camera.height) {
+    return Error(ErrorCode::kInvalidArgument,
+                 prefix + "source image size " + SizeText(source.image.width(), source.image.height()) +
+                     " differs from its camera's " + SizeText(source.camera.width, source.camera.height));
+  }
+  if (!source.valid.empty() &&
+      (source.valid.width() != source.image.width() || source.valid.height() != source.image.height())) {
+    return Error(ErrorCode::kInvalidArgument,
+                 prefix + "source mask size " + SizeText(source.valid.width(), source.valid.height()) +
+                     " differs from the image size " + SizeText(source.image.width(), source.image.height()));
+  }
+  return OkStatus();
+}
+
 Status SceneRenderer::SetSource(int slot_index, const SourceImage& source,
                                 const model::SceneSnapshot& snapshot_at_capture) {
   if (slot_index < 0 || slot_index >= kMaxSources) {
     return Error(ErrorCode::kInvalidArgument,
                  "source slot " + std::to_string(slot_index) + " must be in 0.." + std::to_string(kMaxSources - 1));
   }
-  if (source.image.format() != PixelFormat::kRgb8) {
-    return Error(ErrorCode::kInvalidArgument,
-                 "a source image must be rgb8, not " + std::string(PixelFormatName(source.image.format())));
-  }
-  PRESIGHT_TRY(source.camera.Validate());
-  if (source.image.width() != source.camera.width || source.image.height() != source.camera.height) {
-    return Error(ErrorCode::kInvalidArgument,
-                 "source image size " + SizeText(source.image.width(), source.image.height()) +
-                     " differs from its camera's " + SizeText(source.camera.width, source.camera.height));
-  }
-  if (!source.valid.empty() &&
-      (source.valid.width() != source.image.width() || source.valid.height() != source.image.height())) {
-    return Error(ErrorCode::kInvalidArgument,
-                 "source mask size " + SizeText(source.valid.width(), source.valid.height()) +
-                     " differs from the image size " + SizeText(source.image.width(), source.image.height()));
-  }
+  PRESIGHT_TRY(ValidateSourceImage(source));
   if (!(source.weight > 0.0) || !std::isfinite(source.weight)) {
     return Error(ErrorCode::kInvalidArgument,
                  "source weight = " + FormatShortest(source.weight) + " must be positive and finite");

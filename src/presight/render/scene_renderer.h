@@ -98,6 +98,11 @@ struct SourceImage {
   double weight = 1.0;       // multiplies the source's blending weights (e.g. a recency weight); > 0
 };
 
+// Checks a source's image (rgb8, its camera's size), camera and mask (empty or the image's size);
+// kInvalidArgument with `context` before the message ("atlas: ..."; empty: none). The weight is not
+// checked here.
+Status ValidateSourceImage(const SourceImage& source, std::string_view context = {});
+
 struct ProjectiveOptions {
   DrawOptions draw;                        // shading of untextured pixels, clear colour, outputs
   bool fill_untextured_with_model = true;  // untextured pixels: model view (true) or clear colour
