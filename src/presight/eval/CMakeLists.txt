@@ -17,3 +17,4 @@ foreach(script vega/build/vega.min.js vega-lite/build/vega-lite.min.js vega-embe
     install(FILES ${PROJECT_SOURCE_DIR}/web/node_modules/${script} DESTINATION ${CMAKE_INSTALL_DATADIR}/presight/web/${folder})
   endif()
 endforeach()
+presight_add_test(eval_session_script_test SRCS session_script_test.cc DEPS presight::eval presight::model)

@@ -83,8 +83,11 @@ double HeadPan(double initial, double t) {
 }
 
 Rigid3 HeadOffset(double t, double scale) {
+  // Forward and back between 4 and 9 cm in front of the optical centre, never behind it or beside
+  // it: the camera's body and lens, the pan-tilt unit's arms and its plate are there (the plate and
+  // the arms reach 2 cm in front of it), and an eye inside a solid sees nothing.
   const Eigen::Vector3d shift(0.05 * std::sin(2.0 * kPi * t / 6.0), 0.025 * std::sin(2.0 * kPi * t / 4.3),
-                              0.04 * std::sin(2.0 * kPi * t / 7.0));
+                              0.04 + 0.025 * (1.0 - std::cos(2.0 * kPi * t / 7.0)));
   const double yaw = DegToRad(2.5) * std::sin(2.0 * kPi * t / 5.0);
   const double pitch = DegToRad(1.5) * std::sin(2.0 * kPi * t / 6.5);
   const Eigen::Quaterniond turn(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) *

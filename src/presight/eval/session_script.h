@@ -40,7 +40,8 @@ double SessionPreroll(double max_round_trip, double image_rate);
 double HeadPan(double initial, double t);
 
 // The operator's head around the sensor head's left camera at session time t [s] (camera frame: x
-// right, y down, z forward); `scale` 0 keeps it still.
+// right, y down, z forward): +-5 cm sideways, +-2.5 cm up and down, 4-9 cm forward, +-2.5 deg of yaw and
+// +-1.5 deg of pitch; `scale` 0 keeps it still.
 Rigid3 HeadOffset(double t, double scale);
 
 // The display camera: the source camera's view at the display's size (same field of view across,
