@@ -74,9 +74,10 @@ TEST(Cli, MisspeltConfigurationKeyIsNamed) {
 }
 
 // The main job end to end at reduced size: a short session of the work cell at 320x240 with a 1 s round
-// trip. The display must beat the delayed video and the depth reprojection. In 2 s its texture memory
-// holds only what the first images saw (the operator's head looks past their edges), so the untextured
-// fraction is only bounded here; the full session's figures are in docs/benchmarks.md.
+// trip. The display must beat the delayed video and the depth reprojection. The survey sweep before the
+// task shows the memory the work area to either side; at 4:3 the operator's head still looks past the
+// top and bottom of every image, so the untextured fraction is only bounded here; the full session's
+// figures are in docs/benchmarks.md.
 TEST(Cli, DemoRunsTheClosedLoopEndToEnd) {
   const std::string dir = TempDir();
   const CommandOutput r = RunPresight("demo --duration 2 --width 320 --height 240 --delays 1 --out " + dir);
@@ -95,7 +96,7 @@ TEST(Cli, DemoRunsTheClosedLoopEndToEnd) {
   EXPECT_GT(presight["psnr_db"].get<double>(), d0["psnr_db"].get<double>() + 3.0) << rt["methods"].dump(2);
   EXPECT_GT(presight["psnr_db"].get<double>(), d2["psnr_db"].get<double>()) << rt["methods"].dump(2);
   EXPECT_GT(presight["ssim"].get<double>(), d0["ssim"].get<double>()) << rt["methods"].dump(2);
-  EXPECT_LT(presight["untextured_fraction"].get<double>(), 0.25) << rt["methods"].dump(2);
+  EXPECT_LT(presight["untextured_fraction"].get<double>(), 0.15) << rt["methods"].dump(2);
   EXPECT_GT(rt["frame_ms_p50"].get<double>(), 0.0);
   EXPECT_FALSE(metrics["pose_errors"].empty());
   for (const char* file : {"report.html", "metrics.json", "vendor/vega-lite.min.js"}) {

@@ -26,10 +26,10 @@ nlohmann::json ReadJson(const std::filesystem::path& path) {
 
 TEST(Distributed, ProcessesSurviveAnOutageWithoutReplayingStaleCommands) {
   const std::filesystem::path dir = std::filesystem::path(TempDir()) / "demo";
-  // Round trip 1 s (0.5 s each way); the program moves from 1.5 s; the outage cuts both directions
-  // for 0.5 s of site time while the arm moves.
+  // Round trip 1 s (0.5 s each way); without the survey sweep the program moves from 1.5 s; the outage
+  // cuts both directions for 0.5 s of site time while the arm moves.
   const CommandOutput r = RunPresight(
-      "demo --processes --duration 4 --width 160 --height 90 --outages 2.5,3.0 "
+      "demo --processes --duration 4 --width 160 --height 90 --survey 0 --outages 2.5,3.0 "
       "--domain 70 --out " +
       dir.string());
   ASSERT_EQ(r.exit_status, 0) << r.err;

@@ -103,6 +103,9 @@ Status SessionConfig::Validate() const {
   if (jpeg_quality < 1 || jpeg_quality > 100) {
     return Error(ErrorCode::kInvalidArgument, StringPrintf("session: jpeg_quality %d must be in 1..100", jpeg_quality));
   }
+  if (!std::isfinite(survey) || survey < 0.0 || survey > 60.0) {
+    return Error(ErrorCode::kInvalidArgument, "session: survey = " + FormatShortest(survey) + " must be in [0, 60] s");
+  }
   if (!std::isfinite(head_motion) || head_motion < 0.0) {
     return Error(ErrorCode::kInvalidArgument, "session: head_motion must be >= 0");
   }
@@ -125,12 +128,13 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
 
   PRESIGHT_ASSIGN_OR_RETURN(const model::Scene truth_scene, model::LoadSceneArgument(config.scene));
   const model::SceneState initial = truth_scene.InitialState();
-  PRESIGHT_ASSIGN_OR_RETURN(const SensorHead head, FindSensorHead(truth_scene, "session"));
+  PRESIGHT_ASSIGN_OR_RETURN(SensorHead head, FindSensorHead(truth_scene, "session"));
+  head.survey = config.survey;
   const model::CameraSpec* left = head.left;
 
   // Site: the robot first, then the world over time.
   const double max_round_trip = *std::max_element(config.round_trips.begin(), config.round_trips.end());
-  const double preroll = replay != nullptr ? replay->preroll : SessionPreroll(max_round_trip, config.image_rate);
+  const double preroll = replay != nullptr ? replay->preroll : SessionPreroll(max_round_trip, config.image_rate, config.survey);
   const double end = preroll + config.duration;
   ProgramRun run;
   if (replay != nullptr) {

@@ -60,6 +60,9 @@ struct SessionConfig {
   int display_width = 1280;
   int display_height = 720;
   double head_motion = 1.0;  // scale of the operator's head motion (0 = still)
+  // [s] the sensor head's survey sweep before the task (eval/session_script.h HeadPan); 0 = none. The
+  // pre-roll grows by as much, so the task starts after its images have come back.
+  double survey = 3.0;
   bool inject_pose_errors = true;
   // The objects the station located by virtualization carry the seeds' pose errors (1-3 cm, 1-2 deg);
   // the room, the table, the rack and the sensor head are surveyed fixtures and carry none.
@@ -131,7 +134,7 @@ struct ReplayImage {
   std::optional<robot::JointVector> joints;  // the arm at t_r, from the joint states received
 };
 struct ReplayInput {
-  // scene, duration, eval_rate, display size, head_motion, pose errors, seed, truth samples and sample
+  // scene, duration, eval_rate, display size, head_motion, survey, pose errors, seed, truth samples and sample
   // frames are used; round_trips holds the one round trip the operator measured.
   SessionConfig config;
   double preroll = 0.0;                                          // [s] session time 0 in site time

@@ -78,8 +78,9 @@ Result<ProgramRun> RunDisassemblyProgram(const model::Scene& scene, double prero
   return run;
 }
 
-double HeadPan(double initial, double t) {
-  return initial + DegToRad(4.0) * std::sin(2.0 * kPi * t / 12.0);
+double HeadPan(double initial, double t, double survey) {
+  if (t < survey) return initial + DegToRad(kSurveyPanDegrees) * std::sin(2.0 * kPi * t / survey);
+  return initial + DegToRad(4.0) * std::sin(2.0 * kPi * (t - survey) / 12.0);
 }
 
 Rigid3 HeadOffset(double t, double scale) {
@@ -122,7 +123,7 @@ Result<SensorHead> FindSensorHead(const model::Scene& scene, const char* who) {
 }
 
 void SensorHead::Apply(double t, model::SceneState& state) const {
-  if (has_pan) state.variables["head.pan"] = HeadPan(pan0, t);
+  if (has_pan) state.variables["head.pan"] = HeadPan(pan0, t, survey);
 }
 
 double Percentile(std::vector<double> values, double p) {
@@ -134,8 +135,8 @@ double Percentile(std::vector<double> values, double p) {
   return values[lo] + (at - lo) * (values[hi] - values[lo]);
 }
 
-double SessionPreroll(double max_round_trip, double image_rate) {
-  return max_round_trip + 2.0 / image_rate + 0.3;
+double SessionPreroll(double max_round_trip, double image_rate, double survey) {
+  return survey + max_round_trip + 2.0 / image_rate + 0.3;
 }
 
 }  // namespace presight::eval

@@ -33,11 +33,16 @@ struct ProgramRun {
 };
 Result<ProgramRun> RunDisassemblyProgram(const model::Scene& scene, double preroll, double until);
 
-// The still time before the program moves: enough for the first images to have come back.
-double SessionPreroll(double max_round_trip, double image_rate);
+// The still time before the program moves: the survey sweep, then enough for the survey's last images
+// (and the first after it) to have come back.
+double SessionPreroll(double max_round_trip, double image_rate, double survey);
 
-// The sensor head's scripted pan sweep [rad] around its initial value `initial`, at site time t [s].
-double HeadPan(double initial, double t);
+// The sensor head's scripted pan [rad] around its initial value `initial` at site time t [s]: for the
+// first `survey` seconds (0: none) one survey sweep of +-kSurveyPan, which shows the station the work
+// area the operator will look at before the task starts (the texture memory keeps it), then a slow
+// sweep of +-4 deg (period 12 s) during the task.
+inline constexpr double kSurveyPanDegrees = 10.0;
+double HeadPan(double initial, double t, double survey);
 
 // The operator's head around the sensor head's left camera at session time t [s] (camera frame: x
 // right, y down, z forward): +-5 cm sideways, +-2.5 cm up and down, 4-9 cm forward, +-2.5 deg of yaw and
@@ -54,7 +59,8 @@ CameraModel DisplayCamera(const CameraModel& camera, int width, int height);
 struct SensorHead {
   const model::CameraSpec* left = nullptr;
   bool has_pan = false;
-  double pan0 = 0.0;  // [rad]
+  double pan0 = 0.0;    // [rad]
+  double survey = 0.0;  // [s] the survey sweep at the start (HeadPan)
   // The scene state at t with the head's pan on its scripted sweep.
   void Apply(double t, model::SceneState& state) const;
 };

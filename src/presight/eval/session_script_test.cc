@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
 
 #include "presight/geometry/rotation.h"
 #include "presight/model/workcell.h"
@@ -47,6 +49,32 @@ TEST(HeadOffset, ScaleZeroKeepsTheEyeOnTheCamera) {
   }
   // And it moves when it is not still.
   EXPECT_GT(HeadOffset(1.3, 1.0).translation().norm(), 0.01);
+}
+
+TEST(HeadPan, TheSurveySweepsWideFirstThenTheTaskSweepFollowsFromItsEnd) {
+  const double pan0 = 0.3, survey = 3.0;
+  double lo = pan0, hi = pan0;
+  for (double t = 0.0; t < survey; t += 0.01) {
+    lo = std::min(lo, HeadPan(pan0, t, survey));
+    hi = std::max(hi, HeadPan(pan0, t, survey));
+  }
+  EXPECT_NEAR(hi - pan0, DegToRad(kSurveyPanDegrees), 1e-4);
+  EXPECT_NEAR(pan0 - lo, DegToRad(kSurveyPanDegrees), 1e-4);
+  // Continuous at the end of the survey, and the task's sweep is the one without a survey, shifted.
+  EXPECT_NEAR(HeadPan(pan0, survey - 1e-9, survey), pan0, 1e-6);
+  for (const double t : {0.0, 1.0, 4.5, 9.0}) {
+    EXPECT_NEAR(HeadPan(pan0, survey + t, survey), HeadPan(pan0, t, 0.0), 1e-12) << t;
+  }
+  // The task sweep stays inside what the survey showed.
+  for (double t = 0.0; t < 24.0; t += 0.05) {
+    EXPECT_LE(std::abs(HeadPan(pan0, t, 0.0) - pan0), DegToRad(kSurveyPanDegrees) - DegToRad(5.0));
+  }
+}
+
+TEST(SessionPreroll, TheTaskStartsAfterTheSurveysImagesHaveComeBack) {
+  EXPECT_DOUBLE_EQ(SessionPreroll(1.0, 10.0, 3.0) - SessionPreroll(1.0, 10.0, 0.0), 3.0);
+  // An image taken at the end of the survey is back (round trip) before the task starts.
+  EXPECT_GT(SessionPreroll(2.0, 10.0, 3.0), 3.0 + 2.0);
 }
 
 }  // namespace

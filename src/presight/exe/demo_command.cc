@@ -31,7 +31,7 @@ Status LoadSessionConfig(const std::string& path, eval::SessionConfig& config) {
   PRESIGHT_ASSIGN_OR_RETURN(const ConfigNode root, ConfigNode::LoadFile(path));
   PRESIGHT_TRY(root.CheckKeys({"scene", "duration", "round_trips", "jitter", "bandwidth_bps", "image_rate",
                                "jpeg_quality", "eval_rate", "display_width", "display_height", "head_motion",
-                               "inject_pose_errors", "seed", "sample_frames"}));
+                               "inject_pose_errors", "seed", "sample_frames", "survey"}));
   PRESIGHT_ASSIGN_OR_RETURN(config.scene, root.GetStringOr("scene", config.scene));
   PRESIGHT_ASSIGN_OR_RETURN(config.duration, root.GetDoubleOr("duration", config.duration));
   if (root.Has("round_trips")) {
@@ -48,6 +48,7 @@ Status LoadSessionConfig(const std::string& path, eval::SessionConfig& config) {
   config.display_width = static_cast<int>(width);
   config.display_height = static_cast<int>(height);
   PRESIGHT_ASSIGN_OR_RETURN(config.head_motion, root.GetDoubleOr("head_motion", config.head_motion));
+  PRESIGHT_ASSIGN_OR_RETURN(config.survey, root.GetDoubleOr("survey", config.survey));
   PRESIGHT_ASSIGN_OR_RETURN(config.inject_pose_errors, root.GetBoolOr("inject_pose_errors", config.inject_pose_errors));
   PRESIGHT_ASSIGN_OR_RETURN(const long long seed, root.GetIntOr("seed", static_cast<long long>(config.seed)));
   config.seed = static_cast<uint64_t>(seed);
@@ -63,6 +64,7 @@ struct SessionArguments {
   std::optional<int> height;
   std::optional<std::string> delays;
   std::optional<std::string> scene;
+  std::optional<double> survey;
 };
 
 // Defaults, then the file, then the command line.
@@ -72,6 +74,7 @@ Result<eval::SessionConfig> MakeConfig(const SessionArguments& args, eval::Sessi
   if (args.width) config.display_width = *args.width;
   if (args.height) config.display_height = *args.height;
   if (args.scene) config.scene = *args.scene;
+  if (args.survey) config.survey = *args.survey;
   if (args.delays) {
     PRESIGHT_ASSIGN_OR_RETURN(config.round_trips, ParseNumberList(*args.delays, "--delays"));
   }
@@ -101,11 +104,13 @@ void AddSessionOptions(CLI::App* app, SessionArguments& args) {
   app->add_option("--config", args.config_path,
                   "YAML session settings (scene, duration, round_trips, jitter, bandwidth_bps, image_rate, "
                   "jpeg_quality, eval_rate, display_width, display_height, head_motion, inject_pose_errors, seed, "
-                  "sample_frames)");
+                  "sample_frames, survey)");
   app->add_option("--duration", args.duration, "Evaluated display time [s]")->check(CLI::Range(0.1, 600.0));
   app->add_option("--width", args.width, "Display width [px]")->check(CLI::Range(16, 8192));
   app->add_option("--height", args.height, "Display height [px]")->check(CLI::Range(16, 8192));
   app->add_option("--scene", args.scene, "Built-in scene or YAML scene file");
+  app->add_option("--survey", args.survey, "The sensor head's survey sweep before the task [s]; 0 = none (default 3)")
+      ->check(CLI::Range(0.0, 60.0));
 }
 
 void PrintTable(const eval::SessionResult& result) {

@@ -139,7 +139,7 @@ Result<eval::SessionResult> RunProcessesDemo(const eval::SessionConfig& config, 
   std::filesystem::create_directories(out, ec);
   if (ec) return Error(ErrorCode::kIo, "cannot create " + out + ": " + ec.message());
   const double round_trip = config.round_trips.front();
-  const double preroll = eval::SessionPreroll(round_trip, config.image_rate);
+  const double preroll = eval::SessionPreroll(round_trip, config.image_rate, config.survey);
   const double end = preroll + config.duration + 1.0;
   const std::string epoch = StringPrintf("%.6f", node::WallNow() + options.startup_seconds);
   const std::string scale = FormatShortest(options.time_scale);
@@ -157,7 +157,8 @@ Result<eval::SessionResult> RunProcessesDemo(const eval::SessionConfig& config, 
   PRESIGHT_ASSIGN_OR_RETURN(
       const pid_t site,
       Spawn(with({"site", "--scene", config.scene, "--domain", site_domain, "--duration", FormatShortest(end + 0.5),
-                  "--image-rate", FormatShortest(config.image_rate), "--seed", std::to_string(config.seed)},
+                  "--image-rate", FormatShortest(config.image_rate), "--seed", std::to_string(config.seed),
+                  "--survey", FormatShortest(config.survey)},
                  "site.json")));
   std::vector<std::string> link_args = {"link",
                                         "--site-domain",
@@ -183,6 +184,8 @@ Result<eval::SessionResult> RunProcessesDemo(const eval::SessionConfig& config, 
                                                         FormatShortest(config.duration),
                                                         "--preroll",
                                                         FormatShortest(preroll),
+                                                        "--survey",
+                                                        FormatShortest(config.survey),
                                                         "--round-trip",
                                                         FormatShortest(round_trip),
                                                         "--width",
@@ -237,6 +240,8 @@ void RegisterNodeCommands(CommandRegistry& registry) {
     app->add_option("--jpeg-quality", o->jpeg_quality, "Starting JPEG quality")->capture_default_str();
     app->add_option("--image-width", o->image_width, "Send images this wide (0: the camera's size)");
     app->add_option("--seed", o->seed, "Camera noise seed")->capture_default_str();
+    app->add_option("--survey", o->survey, "The sensor head's survey sweep at the start [s of site time]; 0 = none")
+        ->capture_default_str();
   }
   // presight link
   {
@@ -298,6 +303,7 @@ void RegisterNodeCommands(CommandRegistry& registry) {
   {
     auto a = std::make_shared<NodeArguments>();
     auto o = std::make_shared<node::OperatorOptions>();
+    o->session.survey = 0.0;  // as the site's default
     auto round_trip = std::make_shared<double>(1.0);
     CLI::App* app = registry.AddCommand(
         nullptr, "operator",
@@ -320,6 +326,8 @@ void RegisterNodeCommands(CommandRegistry& registry) {
     app->add_option("--domain", o->domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 230));
     app->add_option("--duration", o->session.duration, "Session time after the pre-roll [s]")->capture_default_str();
     app->add_option("--preroll", o->preroll, "Site time at which the program starts moving [s]")->capture_default_str();
+    app->add_option("--survey", o->session.survey, "The sensor head's survey sweep at the start, as the site's [s]")
+        ->capture_default_str();
     app->add_option("--round-trip", *round_trip, "Round trip assumed until measured [s]")->capture_default_str();
     app->add_option("--width", o->session.display_width, "Display width [px]")->capture_default_str();
     app->add_option("--height", o->session.display_height, "Display height [px]")->capture_default_str();

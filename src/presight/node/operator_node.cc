@@ -76,7 +76,8 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
   const eval::SessionConfig& session = options.session;
   PRESIGHT_ASSIGN_OR_RETURN(const model::Scene scene, model::LoadSceneArgument(session.scene));
   const model::SceneState initial = scene.InitialState();
-  PRESIGHT_ASSIGN_OR_RETURN(const eval::SensorHead head, eval::FindSensorHead(scene, "operator"));
+  PRESIGHT_ASSIGN_OR_RETURN(eval::SensorHead head, eval::FindSensorHead(scene, "operator"));
+  head.survey = session.survey;
   const model::CameraSpec* left = head.left;
   const double end = options.preroll + session.duration + 0.5;
 

@@ -25,6 +25,7 @@ std::string SessionConfigJson(const eval::SessionConfig& c, double preroll) {
   j["display_width"] = c.display_width;
   j["display_height"] = c.display_height;
   j["head_motion"] = c.head_motion;
+  j["survey"] = c.survey;
   j["inject_pose_errors"] = c.inject_pose_errors;
   j["pose_errors"] = {{"translation_min", c.pose_errors.translation_min},
                       {"translation_max", c.pose_errors.translation_max},
@@ -56,6 +57,7 @@ Result<std::pair<eval::SessionConfig, double>> ParseSessionConfigJson(const std:
     c.display_width = j.at("display_width").get<int>();
     c.display_height = j.at("display_height").get<int>();
     c.head_motion = j.at("head_motion").get<double>();
+    c.survey = j.value("survey", 0.0);  // recordings made before the survey had none
     c.inject_pose_errors = j.at("inject_pose_errors").get<bool>();
     const nlohmann::json& p = j.at("pose_errors");
     c.pose_errors.translation_min = p.at("translation_min").get<double>();

@@ -82,6 +82,9 @@ Status SiteOptions::Validate() const {
     return Error(ErrorCode::kInvalidArgument, StringPrintf("site: JPEG quality %d must be in 1..100", jpeg_quality));
   }
   if (image_width < 0) return Error(ErrorCode::kInvalidArgument, "site: image width must be >= 0");
+  if (!std::isfinite(survey) || survey < 0.0) {
+    return Error(ErrorCode::kInvalidArgument, "site: survey = " + FormatShortest(survey) + " must be >= 0 s");
+  }
   return OkStatus();
 }
 
@@ -89,7 +92,8 @@ Result<SiteReport> RunSite(const SiteOptions& options, const std::atomic<bool>& 
   PRESIGHT_TRY(options.Validate());
   PRESIGHT_ASSIGN_OR_RETURN(const model::Scene scene, model::LoadSceneArgument(options.scene));
   const model::SceneState initial = scene.InitialState();
-  PRESIGHT_ASSIGN_OR_RETURN(const eval::SensorHead head, eval::FindSensorHead(scene, "site"));
+  PRESIGHT_ASSIGN_OR_RETURN(eval::SensorHead head, eval::FindSensorHead(scene, "site"));
+  head.survey = options.survey;
   const model::CameraSpec* left = head.left;
   if (!scene.robot.present) return Error(ErrorCode::kInvalidArgument, "site: the scene has no robot");
 
