@@ -354,6 +354,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "render_bench: %s\n", layout.error().message().c_str());
     return 1;
   }
+  const presight::photometry::TextureAtlas layout_copy = *layout;
   const auto bake_start = std::chrono::steady_clock::now();
   auto atlas_or = render::AtlasRenderer::Create(std::move(*layout), then);
   if (!atlas_or.ok()) {
@@ -366,9 +367,11 @@ int main(int argc, char** argv) {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - bake_start).count();
   // Bakes with the charts culled on the CPU (the default) and, interleaved, with every chart of every part
   // in view drawn and the whole atlas resolved (the same result).
-  std::vector<double> bake_ms, bake_all_ms;
+  std::vector<double> bake_ms, bake_all_ms, bake_spline_ms;
   render::AtlasBakeOptions all_charts;
   all_charts.cull_charts = false;
+  render::AtlasBakeOptions spline;
+  spline.sharp_lookup = true;
   int charts_all = 0;
   for (int i = 0; i < 5; ++i) {
     auto start = std::chrono::steady_clock::now();
@@ -380,7 +383,13 @@ int main(int argc, char** argv) {
     failed |= !atlas.Bake(source, then, {}).ok();
     glFinish();
     bake_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    start = std::chrono::steady_clock::now();
+    failed |= !atlas.Bake(source, then, spline).ok();
+    glFinish();
+    bake_spline_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
+  const Timing bake_spline = Summarize(bake_spline_ms);
   const Timing bake = Summarize(bake_ms);
   const Timing bake_all = Summarize(bake_all_ms);
   const Timing atlas_full =
@@ -395,6 +404,24 @@ int main(int argc, char** argv) {
   atlas_display.cull_back_faces = true;
   const Timing atlas_colour =
       TimeFrames(frames, [&] { failed |= !atlas.Draw(now, display, atlas_display, true, target).ok(); });
+  // The same with the arm's texels relit (render::AtlasRelighting): the arm moved since the image.
+  render::AtlasRelighting relighting;
+  relighting.enabled = true;
+  auto relit_or = render::AtlasRenderer::Create(layout_copy, then, {}, relighting);
+  if (!relit_or.ok()) {
+    std::fprintf(stderr, "render_bench: %s\n", relit_or.error().message().c_str());
+    return 1;
+  }
+  failed |= !(*relit_or)->Bake(source, then, {}).ok();
+  const Timing atlas_relit =
+      TimeFrames(frames, [&] { failed |= !(*relit_or)->Draw(now, display, atlas_display, true, target).ok(); });
+  const Timing atlas_colour_again =
+      TimeFrames(frames, [&] { failed |= !atlas.Draw(now, display, atlas_display, true, target).ok(); });
+  atlas.set_draw_culling(false);
+  const Timing atlas_unculled =
+      TimeFrames(frames, [&] { failed |= !atlas.Draw(now, display, atlas_display, true, target).ok(); });
+  atlas.set_draw_culling(true);
+  relit_or->reset();
 
   render::DrawOptions model_options;
   const Timing model_view =
@@ -419,6 +446,9 @@ int main(int argc, char** argv) {
   row("projective texture, display (colour only)", projective_colour);
   row("atlas, colour + depth + weight + ids", atlas_full);
   row("atlas, display (colour + depth + weight)", atlas_colour);
+  row("atlas, display, moved parts relit", atlas_relit);
+  row("atlas, display (again, after the relit one)", atlas_colour_again);
+  row("atlas, display, no culling on the CPU", atlas_unculled);
   row("model view (hemisphere, textures)", model_view);
   row("full-screen textured quad", quad);
   std::printf("pixels textured from the source: %.1f %%\n", 100.0 * textured_fraction);
@@ -434,6 +464,8 @@ int main(int argc, char** argv) {
       "bake one image: charts culled %.1f ms p50 (%d of %d charts drawn), every chart of the parts in view %.1f ms "
       "p50 (%d charts): %.1fx\n",
       bake.p50, stats.charts_baked, stats.charts, bake_all.p50, charts_all, bake_all.p50 / bake.p50);
+  std::printf("bake one image with the spline lookup: %.1f ms p50 (%.2fx the bilinear)\n", bake_spline.p50,
+              bake_spline.p50 / bake.p50);
   std::printf("ratio atlas / quad (p50): %.2f (display: %.2f); projective display / atlas display: %.1f\n",
               atlas_full.p50 / quad.p50, atlas_colour.p50 / quad.p50, projective_colour.p50 / atlas_colour.p50);
   return 0;

@@ -109,8 +109,11 @@ Status SessionConfig::Validate() const {
   if (!std::isfinite(head_motion) || head_motion < 0.0) {
     return Error(ErrorCode::kInvalidArgument, "session: head_motion must be >= 0");
   }
-  if (truth_samples_per_pixel < 1 || sample_frames < 0) {
-    return Error(ErrorCode::kInvalidArgument, "session: truth_samples_per_pixel >= 1 and sample_frames >= 0 required");
+  if (camera_samples_per_pixel < 1 || camera_samples_per_pixel > 64 || truth_samples_per_pixel < 1 ||
+      truth_samples_per_pixel > 64 || sample_frames < 0) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "session: camera_samples_per_pixel and truth_samples_per_pixel in 1..64 and sample_frames >= 0 "
+                 "required");
   }
   if (inject_pose_errors) PRESIGHT_TRY(pose_errors.Validate());
   return OkStatus();
@@ -196,6 +199,7 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
   // One simulator for the site's camera and the truth, so that they share the lighting cache.
   sim::RenderOptions site_options;
   site_options.seed = config.seed;
+  site_options.samples_per_pixel = config.camera_samples_per_pixel;
   site_options.lighting = SessionLighting();
   sim::RenderOptions truth_options = site_options;
   truth_options.noise = false;

@@ -55,7 +55,7 @@ struct SessionConfig {
   double jitter = 0.0;                      // [s] one-way jitter (standard deviation)
   double bandwidth_bps = 20e6;              // downlink [bit/s]; 0 = unlimited
   double image_rate = 10.0;                 // [Hz] camera images sent by the site
-  int jpeg_quality = 85;
+  int jpeg_quality = 95;  // about 11 Mbit/s at 10 Hz of 640x480 work-cell images
   double eval_rate = 5.0;  // [Hz] display frames compared with the truth
   int display_width = 1280;
   int display_height = 720;
@@ -67,7 +67,10 @@ struct SessionConfig {
   // The objects the station located by virtualization carry the seeds' pose errors (1-3 cm, 1-2 deg);
   // the room, the table, the rack and the sensor head are surveyed fixtures and carry none.
   predict::PoseErrorOptions pose_errors = DefaultPoseErrors();
-  int truth_samples_per_pixel = 1;
+  // Samples per pixel of the site's camera images and of the truth: a camera's pixel integrates the
+  // light over its area (4 stratified samples), it does not point-sample the scene.
+  int camera_samples_per_pixel = 4;
+  int truth_samples_per_pixel = 4;
   int sample_frames = 3;  // frames kept as images for the report (main round trip)
   uint64_t seed = 1;
 

@@ -35,6 +35,9 @@ nlohmann::json ConfigJson(const SessionConfig& c) {
           {"display_width", c.display_width},
           {"display_height", c.display_height},
           {"head_motion", c.head_motion},
+          {"survey_s", c.survey},
+          {"camera_samples_per_pixel", c.camera_samples_per_pixel},
+          {"truth_samples_per_pixel", c.truth_samples_per_pixel},
           {"inject_pose_errors", c.inject_pose_errors},
           {"seed", c.seed}};
 }

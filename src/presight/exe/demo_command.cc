@@ -9,6 +9,7 @@
 //
 // `presight eval --delays 0.2,0.5,1,2 --json` runs the same session and prints the table: for each
 // delay and method, mean PSNR, mean SSIM, untextured pixel fraction, and frame time p50/p99 for presight.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -31,7 +32,8 @@ Status LoadSessionConfig(const std::string& path, eval::SessionConfig& config) {
   PRESIGHT_ASSIGN_OR_RETURN(const ConfigNode root, ConfigNode::LoadFile(path));
   PRESIGHT_TRY(root.CheckKeys({"scene", "duration", "round_trips", "jitter", "bandwidth_bps", "image_rate",
                                "jpeg_quality", "eval_rate", "display_width", "display_height", "head_motion",
-                               "inject_pose_errors", "seed", "sample_frames", "survey"}));
+                               "inject_pose_errors", "seed", "sample_frames", "survey", "camera_samples_per_pixel",
+                               "truth_samples_per_pixel"}));
   PRESIGHT_ASSIGN_OR_RETURN(config.scene, root.GetStringOr("scene", config.scene));
   PRESIGHT_ASSIGN_OR_RETURN(config.duration, root.GetDoubleOr("duration", config.duration));
   if (root.Has("round_trips")) {
@@ -54,6 +56,12 @@ Status LoadSessionConfig(const std::string& path, eval::SessionConfig& config) {
   config.seed = static_cast<uint64_t>(seed);
   PRESIGHT_ASSIGN_OR_RETURN(const long long samples, root.GetIntOr("sample_frames", config.sample_frames));
   config.sample_frames = static_cast<int>(samples);
+  PRESIGHT_ASSIGN_OR_RETURN(const long long camera_spp,
+                            root.GetIntOr("camera_samples_per_pixel", config.camera_samples_per_pixel));
+  PRESIGHT_ASSIGN_OR_RETURN(const long long truth_spp,
+                            root.GetIntOr("truth_samples_per_pixel", config.truth_samples_per_pixel));
+  config.camera_samples_per_pixel = static_cast<int>(std::clamp(camera_spp, -1LL, 1000LL));
+  config.truth_samples_per_pixel = static_cast<int>(std::clamp(truth_spp, -1LL, 1000LL));
   return config.Validate();
 }
 
@@ -104,7 +112,7 @@ void AddSessionOptions(CLI::App* app, SessionArguments& args) {
   app->add_option("--config", args.config_path,
                   "YAML session settings (scene, duration, round_trips, jitter, bandwidth_bps, image_rate, "
                   "jpeg_quality, eval_rate, display_width, display_height, head_motion, inject_pose_errors, seed, "
-                  "sample_frames, survey)");
+                  "sample_frames, survey, camera_samples_per_pixel, truth_samples_per_pixel)");
   app->add_option("--duration", args.duration, "Evaluated display time [s]")->check(CLI::Range(0.1, 600.0));
   app->add_option("--width", args.width, "Display width [px]")->check(CLI::Range(16, 8192));
   app->add_option("--height", args.height, "Display height [px]")->check(CLI::Range(16, 8192));

@@ -158,7 +158,9 @@ Result<eval::SessionResult> RunProcessesDemo(const eval::SessionConfig& config, 
       const pid_t site,
       Spawn(with({"site", "--scene", config.scene, "--domain", site_domain, "--duration", FormatShortest(end + 0.5),
                   "--image-rate", FormatShortest(config.image_rate), "--seed", std::to_string(config.seed),
-                  "--survey", FormatShortest(config.survey)},
+                  "--survey", FormatShortest(config.survey), "--samples-per-pixel",
+                  std::to_string(config.camera_samples_per_pixel), "--jpeg-quality",
+                  std::to_string(config.jpeg_quality)},
                  "site.json")));
   std::vector<std::string> link_args = {"link",
                                         "--site-domain",
@@ -241,6 +243,8 @@ void RegisterNodeCommands(CommandRegistry& registry) {
     app->add_option("--image-width", o->image_width, "Send images this wide (0: the camera's size)");
     app->add_option("--seed", o->seed, "Camera noise seed")->capture_default_str();
     app->add_option("--survey", o->survey, "The sensor head's survey sweep at the start [s of site time]; 0 = none")
+        ->capture_default_str();
+    app->add_option("--samples-per-pixel", o->samples_per_pixel, "Samples per pixel of the camera images")
         ->capture_default_str();
   }
   // presight link

@@ -34,6 +34,7 @@ std::string SessionConfigJson(const eval::SessionConfig& c, double preroll) {
                       {"objects", c.pose_errors.objects},
                       {"seed", c.pose_errors.seed}};
   j["truth_samples_per_pixel"] = c.truth_samples_per_pixel;
+  j["camera_samples_per_pixel"] = c.camera_samples_per_pixel;
   j["sample_frames"] = c.sample_frames;
   j["seed"] = c.seed;
   j["jpeg_quality"] = c.jpeg_quality;
@@ -67,6 +68,7 @@ Result<std::pair<eval::SessionConfig, double>> ParseSessionConfigJson(const std:
     c.pose_errors.objects = p.at("objects").get<std::vector<std::string>>();
     c.pose_errors.seed = p.at("seed").get<uint64_t>();
     c.truth_samples_per_pixel = j.at("truth_samples_per_pixel").get<int>();
+    c.camera_samples_per_pixel = j.value("camera_samples_per_pixel", 1);  // recordings before it: 1
     c.sample_frames = j.at("sample_frames").get<int>();
     c.seed = j.at("seed").get<uint64_t>();
     c.jpeg_quality = j.at("jpeg_quality").get<int>();

@@ -82,6 +82,10 @@ Status SiteOptions::Validate() const {
     return Error(ErrorCode::kInvalidArgument, StringPrintf("site: JPEG quality %d must be in 1..100", jpeg_quality));
   }
   if (image_width < 0) return Error(ErrorCode::kInvalidArgument, "site: image width must be >= 0");
+  if (samples_per_pixel < 1 || samples_per_pixel > 64) {
+    return Error(ErrorCode::kInvalidArgument,
+                 StringPrintf("site: samples per pixel %d must be in 1..64", samples_per_pixel));
+  }
   if (!std::isfinite(survey) || survey < 0.0) {
     return Error(ErrorCode::kInvalidArgument, "site: survey = " + FormatShortest(survey) + " must be >= 0 s");
   }
@@ -138,6 +142,7 @@ Result<SiteReport> RunSite(const SiteOptions& options, const std::atomic<bool>& 
   std::thread camera_thread([&] {
     sim::RenderOptions render_options;
     render_options.seed = options.seed;
+    render_options.samples_per_pixel = options.samples_per_pixel;
     render_options.lighting = eval::SessionLighting();
     sim::Renderer renderer(render_options);
     int next = 0;

@@ -124,6 +124,7 @@ render::AtlasBakeOptions PredictiveDisplay::BakeOptions() const {
   bake.untextured_part_ids = options_.projective.untextured_part_ids;
   bake.older_weight = options_.atlas.older_weight;
   bake.occluder_margin = options_.atlas.occluder_margin;
+  bake.sharp_lookup = options_.atlas.sharp_bake;
   return bake;
 }
 
@@ -170,8 +171,11 @@ Result<std::unique_ptr<PredictiveDisplay>> PredictiveDisplay::Create(const model
   PRESIGHT_ASSIGN_OR_RETURN(const model::SceneSnapshot initial, scene.Snapshot(scene.InitialState()));
   if (options.texturing == Texturing::kAtlas || options.keep_both_memories) {
     PRESIGHT_ASSIGN_OR_RETURN(photometry::TextureAtlas layout, LayOutAtlas(scene, initial, options.atlas));
-    PRESIGHT_ASSIGN_OR_RETURN(display->atlas_,
-                              render::AtlasRenderer::Create(std::move(layout), initial, options.projective.draw));
+    render::AtlasRelighting relighting;
+    relighting.enabled = options.atlas.relight_moved_parts;
+    if (!scene.cameras.empty()) relighting.gamma = scene.cameras.front().effects.gamma;
+    PRESIGHT_ASSIGN_OR_RETURN(display->atlas_, render::AtlasRenderer::Create(std::move(layout), initial,
+                                                                             options.projective.draw, relighting));
   }
   return display;
 }

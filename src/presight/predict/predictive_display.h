@@ -77,8 +77,15 @@ struct AtlasMemoryOptions {
   double min_distance = 1.0;  // [m] (the sensor head's own parts and the arm near it: no finer)
   double outside_factor = 4.0;
   double outside_margin_deg = 10.0;
-  double older_weight = 0.05;  // render::AtlasBakeOptions::older_weight
+  // render::AtlasBakeOptions::older_weight: each texel averages the images that saw it, weighted by
+  // resolution and viewing angle, over about the last ten of them (less noise and fewer JPEG artefacts
+  // than the newest image alone; a changed surface is caught by the accuracy monitor, see below).
+  double older_weight = 0.9;
   int occluder_margin = 1;     // render::AtlasBakeOptions::occluder_margin
+  // Carry the texels of moved parts (the arm, a carried tool) to the lighting of where they are now
+  // (render::AtlasRelighting, from the local model's lamps; the cameras' gamma from its first camera).
+  bool relight_moved_parts = true;
+  bool sharp_bake = true;  // render::AtlasBakeOptions::sharp_lookup
 
   Status Validate() const;
 };

@@ -15,4 +15,4 @@ presight_add_test(render_scene_renderer_test SRCS scene_renderer_test.cc DEPS pr
 presight_add_test(render_projective_texture_test SRCS projective_texture_test.cc DEPS presight::render opencv_imgproc)
 presight_add_test(render_window_target_test SRCS window_target_test.cc DEPS presight::render)
 presight_add_test(render_no_allocation_test SRCS no_allocation_test.cc DEPS presight::render presight::testing_allocation)
-presight_add_test(render_atlas_renderer_test SRCS atlas_renderer_test.cc DEPS presight::render)
+presight_add_test(render_atlas_renderer_test SRCS atlas_renderer_test.cc DEPS presight::render opencv_imgproc)

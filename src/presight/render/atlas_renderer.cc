@@ -18,8 +18,57 @@ namespace {
 
 // Gutter texels take the colour of the nearest chart texel within this many texels.
 constexpr int kRedirectRadius = 3;
+// A display draw culls the charts of parts with at least this many atlas triangles on the CPU (smaller
+// parts are culled whole, by their bounds).
+constexpr int kCullChartsFrom = 64;
+
+// The irradiance model of photometry/irradiance_model.h, for the vertex shaders that relight moved
+// parts: Relight(a_position, a_normal, from, to) is (H(to) / H(from))^(1/gamma), clamped to [1/4, 4],
+// with the vertex carried to the world by the two part poses; 1 where u_relight is 0.
+constexpr const char* kRelightGlsl = R"(
+#define MAX_LAMPS 8
+uniform int u_relight;
+uniform int u_lamp_count;
+uniform vec4 u_lamp_position[MAX_LAMPS];  // world, w: kind (0 point, 1 spot, 2 area)
+uniform vec4 u_lamp_axis[MAX_LAMPS];      // world emission axis, w: spot inner half angle
+uniform vec4 u_lamp_power[MAX_LAMPS];     // W/sr, w: spot outer half angle
+uniform vec3 u_ambient;
+uniform float u_irradiance_floor;
+uniform float u_inverse_gamma;
+uniform mat4 u_world_from_part;       // where the part is (t_r in the bake, t_p in the draw)
+uniform mat4 u_world_from_reference;  // the part at its reference pose
+vec3 Irradiance(vec3 x, vec3 n) {
+  vec3 h = u_ambient;
+  for (int l = 0; l < u_lamp_count; ++l) {
+    vec3 d = u_lamp_position[l].xyz - x;
+    float r2 = max(dot(d, d), 1e-4);
+    vec3 to_lamp = d * inversesqrt(r2);
+    float cos_lamp = -dot(u_lamp_axis[l].xyz, to_lamp);
+    float kind = u_lamp_position[l].w;
+    float f = 1.0;
+    if (kind > 1.5) {
+      f = max(cos_lamp, 0.0);
+    } else if (kind > 0.5) {
+      float angle = acos(clamp(cos_lamp, -1.0, 1.0));
+      float inner = u_lamp_axis[l].w, outer = u_lamp_power[l].w;
+      float t = outer > inner ? clamp((outer - angle) / (outer - inner), 0.0, 1.0) : (angle < outer ? 1.0 : 0.0);
+      f = t * t * (3.0 - 2.0 * t);
+    }
+    h += u_lamp_power[l].rgb * (f * max(dot(n, to_lamp), 0.0) / r2);
+  }
+  return max(h, vec3(u_irradiance_floor));
+}
+// (H at the part's `to` pose / H at its `from` pose)^(1/gamma) for this vertex.
+vec3 Relight(vec3 position, vec3 normal, mat4 from, mat4 to) {
+  if (u_relight == 0) return vec3(1.0);
+  vec3 h_from = Irradiance((from * vec4(position, 1.0)).xyz, normalize(mat3(from) * normal));
+  vec3 h_to = Irradiance((to * vec4(position, 1.0)).xyz, normalize(mat3(to) * normal));
+  return pow(clamp(h_to / h_from, vec3(0.25), vec3(4.0)), vec3(u_inverse_gamma));
+}
+)";
 
 // Texture space: the atlas coordinates (u, v) in [0, 1] are the window position; v grows with the row.
+// The bake stores a moved part's texels carried from where it was (t_r) to its reference pose.
 constexpr const char* kBakeVertexShader = R"(
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
@@ -27,9 +76,11 @@ layout(location = 2) in vec2 a_uv;
 uniform mat4 u_source_from_part;
 out vec3 v_position_in_source;
 out vec3 v_normal_in_source;
+out vec3 v_relight;
 void main() {
   v_position_in_source = (u_source_from_part * vec4(a_position, 1.0)).xyz;
   v_normal_in_source = mat3(u_source_from_part) * a_normal;
+  v_relight = Relight(a_position, a_normal, u_world_from_part, u_world_from_reference);
   gl_Position = vec4(a_uv * 2.0 - 1.0, 0.0, 1.0);
 }
 )";
@@ -37,6 +88,7 @@ void main() {
 constexpr const char* kBakeFragmentShader = R"(
 in vec3 v_position_in_source;
 in vec3 v_normal_in_source;
+in vec3 v_relight;
 layout(location = 0) out vec4 o_sum;  // (w c, w), added to the accumulation (older terms scaled)
 uniform sampler2D u_source_image;     // RGBA8, the mask in alpha
 uniform sampler2D u_visibility;       // R32F camera-frame z at t_r
@@ -49,6 +101,7 @@ uniform vec4 u_visibility_intrinsics;
 uniform vec2 u_visibility_size;
 uniform vec4 u_depth_test;  // absolute tolerance, relative tolerance, near plane, min cos angle
 uniform int u_margin;
+uniform int u_sharp;  // 1: Catmull-Rom lookup where its 4 x 4 pixels allow, 0: bilinear
 
 // The depth of the texel's tangent plane along the ray through visibility-map pixel t, compared with
 // what the map holds there: -1 something in front, +1 the surface ends (something behind), 0 the same.
@@ -60,6 +113,31 @@ int Compare(ivec2 t, vec3 n, float plane) {
   float z_visible = texelFetch(u_visibility, t, 0).r;
   float tolerance = u_depth_test.x + u_depth_test.y * z_plane;
   return z_visible < z_plane - tolerance ? -1 : (z_visible > z_plane + tolerance ? 1 : 0);
+}
+
+// The source image at `pixel` (pixel centres at integers) through the Catmull-Rom spline: sharper than
+// bilinear, so that the bake and the display's bilinear lookup together blur about as much as one
+// bilinear resampling. Alpha is the smallest mask value of the 16 pixels.
+vec4 CatmullRom(vec2 pixel) {
+  vec2 base = floor(pixel);
+  vec2 f = pixel - base;
+  vec2 w[4];
+  w[0] = f * (-0.5 + f * (1.0 - 0.5 * f));
+  w[1] = 1.0 + f * f * (-2.5 + 1.5 * f);
+  w[2] = f * (0.5 + f * (2.0 - 1.5 * f));
+  w[3] = f * f * (-0.5 + 0.5 * f);
+  ivec2 b = ivec2(base) - 1;
+  ivec2 last = ivec2(u_size.xy) - 1;
+  vec3 sum = vec3(0.0);
+  float alpha = 1.0;
+  for (int j = 0; j < 4; ++j) {
+    for (int i = 0; i < 4; ++i) {
+      vec4 c = texelFetch(u_source_image, clamp(b + ivec2(i, j), ivec2(0), last), 0);
+      sum += (w[i].x * w[j].y) * c.rgb;
+      alpha = min(alpha, c.a);
+    }
+  }
+  return vec4(clamp(sum, 0.0, 1.0), alpha);
 }
 
 void main() {
@@ -82,8 +160,16 @@ void main() {
       if (Compare(nearest + ivec2(dx, dy), n, plane) < 0) discard;
     }
   }
+  // Over the 2 x 2 pixels of the bilinear lookup, the surface does not end; the spline is used where it
+  // does not end over all 4 x 4 (and the bilinear lookup elsewhere).
   for (int k = 0; k < 4; ++k) {
     if (Compare(low + ivec2(k & 1, k >> 1), n, plane) != 0) discard;
+  }
+  bool spline = u_sharp != 0 && all(greaterThanEqual(low - 1, ivec2(0))) && all(lessThan(low + 2, size));
+  for (int k = 0; spline && k < 16; ++k) {
+    ivec2 o = ivec2(k & 3, k >> 2) - 1;
+    if ((o.x == 0 || o.x == 1) && (o.y == 0 || o.y == 1)) continue;
+    spline = Compare(low + o, n, plane) == 0;
   }
   float r2 = dot(xy, xy);
   vec4 kr = u_radial;
@@ -96,8 +182,12 @@ void main() {
   if (pixel.x < 0.0 || pixel.y < 0.0 || pixel.x > u_size.x - 1.0 || pixel.y > u_size.y - 1.0) discard;
   vec4 colour = texture(u_source_image, (pixel + 0.5) * u_size.zw);
   if (colour.a < 0.999) discard;
+  if (spline) {
+    vec4 sharp = CatmullRom(pixel);
+    if (sharp.a >= 0.999) colour = sharp;
+  }
   float w = cos_angle / p.z;
-  o_sum = vec4(w * colour.rgb, w);
+  o_sum = vec4(w * colour.rgb * v_relight, w);
 }
 )";
 
@@ -195,15 +285,19 @@ layout(location = 0) out vec4 o_z;
 void main() { o_z = vec4(v_z, 0.0, 0.0, 0.0); }
 )";
 
+// The draw carries a moved part's texels from its reference pose to where it is now.
 constexpr const char* kDrawVertexShader = R"(
 layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
 uniform mat4 u_clip_from_part;
 uniform vec4 u_camera_z_from_part;
 out vec2 v_uv;
 out float v_z;
+out vec3 v_relight;
 void main() {
   v_uv = a_uv;
+  v_relight = Relight(a_position, a_normal, u_world_from_reference, u_world_from_part);
   v_z = dot(u_camera_z_from_part.xyz, a_position) + u_camera_z_from_part.w;
   gl_Position = u_clip_from_part * vec4(a_position, 1.0);
 }
@@ -212,6 +306,7 @@ constexpr const char* kDrawFragmentShader = R"(
 layout(early_fragment_tests) in;
 in vec2 v_uv;
 in float v_z;
+in vec3 v_relight;
 layout(location = 0) out vec4 o_colour;
 layout(location = 1) out vec2 o_surface;
 layout(location = 2) out ivec2 o_ids;
@@ -222,6 +317,7 @@ uniform vec4 u_constant;  // sRGB colour, 1 = use it (a part the atlas does not 
 uniform vec3 u_clear;
 void main() {
   vec4 t = texture(u_atlas, v_uv);
+  t.rgb *= v_relight;
   t = mix(t, vec4(u_constant.rgb, 0.0), u_constant.w);
 #if FILL_WITH_MODEL
   o_colour = vec4(t.rgb, 1.0);
@@ -342,9 +438,14 @@ AtlasRenderer::~AtlasRenderer() {
 
 Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::TextureAtlas atlas,
                                                              const model::SceneSnapshot& reference,
-                                                             const DrawOptions& model_shading) {
+                                                             const DrawOptions& model_shading,
+                                                             const AtlasRelighting& relighting) {
   if (atlas.width < 1 || atlas.height < 1 || atlas.parts.empty()) {
     return Error(ErrorCode::kInvalidArgument, "atlas renderer: the atlas is empty");
+  }
+  if (!(relighting.gamma > 0.0) || !std::isfinite(relighting.gamma)) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "atlas renderer: relighting gamma = " + FormatShortest(relighting.gamma) + " must be positive");
   }
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size);
@@ -355,8 +456,10 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   std::unique_ptr<AtlasRenderer> r(new AtlasRenderer());
   r->atlas_ = std::move(atlas);
   const std::string version = "#version 450 core\n";
+  const std::string bake_vertex = std::string(kRelightGlsl) + kBakeVertexShader;
+  const std::string draw_vertex = std::string(kRelightGlsl) + kDrawVertexShader;
   PRESIGHT_ASSIGN_OR_RETURN(r->bake_program_,
-                            GlProgram::Build("atlas bake", version, kBakeVertexShader, kBakeFragmentShader));
+                            GlProgram::Build("atlas bake", version, bake_vertex.c_str(), kBakeFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->clear_program_,
                             GlProgram::Build("atlas clear", version, kClearVertexShader, kClearFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(
@@ -369,7 +472,7 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
     PRESIGHT_ASSIGN_OR_RETURN(r->draw_programs_[fill],
                               GlProgram::Build(fill ? "atlas draw (model fill)" : "atlas draw",
                                                version + "#define FILL_WITH_MODEL " + std::to_string(fill) + "\n",
-                                               kDrawVertexShader, kDrawFragmentShader));
+                                               draw_vertex.c_str(), kDrawFragmentShader));
     glProgramUniform1i(r->draw_programs_[fill].id(), r->draw_programs_[fill].Uniform("u_atlas"), 0);
   }
   PRESIGHT_ASSIGN_OR_RETURN(const GlProgram fill_program,
@@ -386,6 +489,14 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   glProgramUniform1i(resolve_rects.id(), resolve_rects.Uniform("u_model_fill"), 1);
   glProgramUniform1i(resolve_rects.id(), resolve_rects.Uniform("u_redirect"), 2);
   glCreateVertexArrays(1, &r->empty_vertex_array_);
+  if (relighting.enabled) {
+    r->irradiance_ = photometry::IrradianceModel::FromSnapshot(reference);
+    r->relight_ = !r->irradiance_.lamps().empty();
+    r->gamma_ = relighting.gamma;
+    for (const model::PosedPart& part : reference.parts) r->reference_pose_.emplace(part.part_id, part.world_from_part);
+  }
+  r->UploadLamps(r->bake_program_);
+  for (const GlProgram& program : r->draw_programs_) r->UploadLamps(program);
 
   const int width = r->atlas_.width;
   const int height = r->atlas_.height;
@@ -523,6 +634,49 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   }
   PRESIGHT_TRY(r->Resolve());
   return r;
+}
+
+void AtlasRenderer::UploadLamps(const GlProgram& program) const {
+  const GLuint p = program.id();
+  const std::vector<photometry::ModelLamp>& lamps = irradiance_.lamps();
+  const int count = std::min(static_cast<int>(lamps.size()), photometry::IrradianceModel::kMaxLamps);
+  std::vector<float> position(4 * photometry::IrradianceModel::kMaxLamps, 0.0f), axis(position), power(position);
+  for (int l = 0; l < count; ++l) {
+    const photometry::ModelLamp& lamp = lamps[l];
+    for (int k = 0; k < 3; ++k) {
+      position[4 * l + k] = lamp.position[k];
+      axis[4 * l + k] = lamp.axis[k];
+      power[4 * l + k] = lamp.power[k];
+    }
+    position[4 * l + 3] = static_cast<float>(static_cast<int>(lamp.kind));
+    axis[4 * l + 3] = lamp.spot_inner;
+    power[4 * l + 3] = lamp.spot_outer;
+  }
+  glProgramUniform1i(p, program.Uniform("u_relight"), 0);
+  glProgramUniform1i(p, program.Uniform("u_lamp_count"), count);
+  glProgramUniform4fv(p, program.Uniform("u_lamp_position"), photometry::IrradianceModel::kMaxLamps, position.data());
+  glProgramUniform4fv(p, program.Uniform("u_lamp_axis"), photometry::IrradianceModel::kMaxLamps, axis.data());
+  glProgramUniform4fv(p, program.Uniform("u_lamp_power"), photometry::IrradianceModel::kMaxLamps, power.data());
+  const Eigen::Vector3f& ambient = irradiance_.ambient();
+  glProgramUniform3f(p, program.Uniform("u_ambient"), ambient.x(), ambient.y(), ambient.z());
+  // A floor under H keeps the ratio finite on surfaces that neither a lamp nor the room lights.
+  const float floor = std::max(1e-3f * ambient.maxCoeff(), 1e-6f);
+  glProgramUniform1f(p, program.Uniform("u_irradiance_floor"), floor);
+  glProgramUniform1f(p, program.Uniform("u_inverse_gamma"), static_cast<float>(1.0 / gamma_));
+}
+
+void AtlasRenderer::SetRelighting(const GlProgram& program, int part_id, const Rigid3& world_from_part) const {
+  const auto reference = relight_ ? reference_pose_.find(part_id) : reference_pose_.end();
+  const bool moved = reference != reference_pose_.end() &&
+                     (reference->second.translation() != world_from_part.translation() ||
+                      reference->second.rotation().coeffs() != world_from_part.rotation().coeffs());
+  glUniform1i(program.Uniform("u_relight"), moved ? 1 : 0);
+  if (!moved) return;
+  float matrix[16];
+  StoreMatrix(world_from_part.ToMatrix(), matrix);
+  glUniformMatrix4fv(program.Uniform("u_world_from_part"), 1, GL_FALSE, matrix);
+  StoreMatrix(reference->second.ToMatrix(), matrix);
+  glUniformMatrix4fv(program.Uniform("u_world_from_reference"), 1, GL_FALSE, matrix);
 }
 
 void AtlasRenderer::ForgetAll() {
@@ -671,6 +825,7 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
               static_cast<float>(options.depth_tolerance_relative), static_cast<float>(source.near_plane),
               static_cast<float>(options.min_cos_angle));
   glUniform1i(bake.Uniform("u_margin"), options.occluder_margin);
+  glUniform1i(bake.Uniform("u_sharp"), options.sharp_lookup ? 1 : 0);
   glBindTextureUnit(0, source_texture_);
   glBindTextureUnit(1, visibility_texture_);
   const Rigid3 camera_from_world = source.world_from_camera.Inverse();
@@ -690,12 +845,13 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
     const Rigid3 camera_from_part = camera_from_world * part.world_from_part;
     if (!MayBeInView(part.mesh->Bounds(), camera_from_part, v, source.near_plane)) continue;
     if (options.cull_charts) {
-      VisibleRuns(*layout, camera_from_part, v, source.near_plane);
+      VisibleRuns(*layout, camera_from_part, v, source.near_plane, /*facing=*/true);
       if (runs_.empty()) continue;
     } else {
       runs_.assign(1, {0, layout->mesh->triangle_count()});
     }
     SetMatrix(bake, "u_source_from_part", camera_from_part.ToMatrix());
+    SetRelighting(bake, part.part_id, part.world_from_part);
     const MeshBuffers& buffers = cache_.Mesh(layout->mesh);
     glBindVertexArray(buffers.vertex_array);
     run_counts_.clear();
@@ -741,7 +897,7 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
 }
 
 void AtlasRenderer::VisibleRuns(const photometry::AtlasPartLayout& layout, const Rigid3& camera_from_part,
-                                const CameraModel& view, double near_plane) {
+                                const CameraModel& view, double near_plane, bool facing) {
   // The bake shader discards a texel behind the near plane, one whose projection falls outside the
   // visibility map (u < 0, u > width, v < 0, v > height: half-spaces through the camera centre) and one
   // whose interpolated normal n = sum b_i n_i faces away from its point p = sum b_j p_j (dot(n, p) > 0
@@ -767,7 +923,7 @@ void AtlasRenderer::VisibleRuns(const photometry::AtlasPartLayout& layout, const
       bottom += fy * p[k].y() + (cy - h) * p[k].z() > 0.0;
     }
     bool visible = behind < 3 && left < 3 && right < 3 && top < 3 && bottom < 3;
-    if (visible) {
+    if (visible && facing) {
       bool away = true;
       for (int i = 0; i < 3 && away; ++i) {
         for (int j = 0; j < 3 && away; ++j) away = n[i].dot(p[j]) > 1e-9 * p[j].norm();
@@ -846,6 +1002,13 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     const bool in_atlas =
         layout != nullptr && source_mesh != source_mesh_of_part_.end() && source_mesh->second == part.mesh.get();
     const Rigid3 camera_from_part = camera_from_world * part.world_from_part;
+    // Parts, and the charts of large parts, outside the view are not sent to the rasterizer at all.
+    if (draw_culling_ && !MayBeInView(part.mesh->Bounds(), camera_from_part, camera.model, camera.near_plane)) continue;
+    const bool cull_charts = draw_culling_ && in_atlas && layout->mesh->triangle_count() >= kCullChartsFrom;
+    if (cull_charts) {
+      VisibleRuns(*layout, camera_from_part, camera.model, camera.near_plane, /*facing=*/false);
+      if (runs_.empty()) continue;
+    }
     const Eigen::Matrix4d m = camera_from_part.ToMatrix();
     StoreMatrix(clip_from_camera * m, matrix);
     glUniformMatrix4fv(clip_location, 1, GL_FALSE, matrix);
@@ -853,6 +1016,7 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
                 static_cast<float>(m(2, 3)));
     glUniform1i(part_location, part.part_id);
     glUniform1i(face_location, draw.write_ids && part.part_id >= 1 ? (part.part_id << kFaceTriangleBits) : 0);
+    SetRelighting(program, in_atlas ? part.part_id : -1, part.world_from_part);
     if (in_atlas) {
       glUniform4f(constant_location, 0.0f, 0.0f, 0.0f, 0.0f);
     } else {
@@ -865,7 +1029,19 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     }
     const MeshBuffers& buffers = cache_.Mesh(in_atlas ? layout->mesh : part.mesh);
     glBindVertexArray(buffers.vertex_array);
-    glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
+    if (cull_charts) {
+      run_counts_.clear();
+      run_offsets_.clear();
+      for (const auto& [first, count] : runs_) {
+        run_counts_.push_back(3 * count);
+        run_offsets_.push_back(
+            reinterpret_cast<const void*>(static_cast<std::uintptr_t>(first) * 3 * sizeof(unsigned)));
+      }
+      glMultiDrawElements(GL_TRIANGLES, run_counts_.data(), GL_UNSIGNED_INT, run_offsets_.data(),
+                          static_cast<GLsizei>(run_counts_.size()));
+    } else {
+      glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
+    }
   }
   glBindVertexArray(0);
   ++frames_;

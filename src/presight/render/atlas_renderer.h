@@ -26,6 +26,13 @@
 // up to the constant fx), so the newest image dominates (older terms scaled by older_weight) and among
 // the terms it prefers close, head-on views; texels an image does not see keep what they had.
 //
+// Moved parts (AtlasRelighting, photometry/irradiance_model.h): a texel is seen under the lighting of
+// where its part was at t_r and drawn where the part is at t_p. With relighting on, the bake stores each
+// texel of a part away from its reference pose (the pose in the snapshot given to Create) carried to the
+// reference pose's lighting, c (H_ref / H_r)^(1/gamma), and the draw carries it on to t_p's,
+// (H_p / H_ref)^(1/gamma), per vertex, the factors clamped to [1/4, 4]; parts at their reference pose
+// (everything static) are baked and drawn exactly as without it.
+//
 // Draw: the model at t_p, every part with its atlas mesh and one bilinear lookup in the display atlas.
 // The target's weight channel holds the lookup's alpha (> 0: textured from an image, 0: never seen);
 // untextured pixels show the model's colour (fill_untextured_with_model) or the clear colour. Parts the
@@ -44,6 +51,7 @@
 
 #include "presight/image/image.h"
 #include "presight/model/scene.h"
+#include "presight/photometry/irradiance_model.h"
 #include "presight/photometry/texture_atlas.h"
 #include "presight/render/gl_program.h"
 #include "presight/render/gpu_resource_cache.h"
@@ -60,6 +68,10 @@ struct AtlasBakeOptions {
   double min_cos_angle = 0.05;             // grazing limit of the source's view of the surface
   int occluder_margin = 1;                 // [visibility-map pixels] around the projection checked for occluders
   double older_weight = 0.05;              // factor on what a texel held when a newer image sees it, (0, 1]
+  // Look the image up through the Catmull-Rom spline where its 4 x 4 pixels are all valid and on the
+  // texel's surface (bilinearly elsewhere): the display's bilinear lookup then blurs the baked texture
+  // about as much as one bilinear resampling of the image. Which texels are baked does not change.
+  bool sharp_lookup = false;
   std::vector<int> untextured_part_ids;    // parts that receive no texture
   // Draw only the charts that can be seen (on the CPU: each triangle in front of the source camera,
   // inside its view and facing it) and resolve only the texels they reach. false draws every chart of a
@@ -69,6 +81,11 @@ struct AtlasBakeOptions {
   // kInvalidArgument naming the field: negative or non-finite tolerances, min_cos_angle outside [0, 1],
   // occluder_margin outside 0..4, older_weight outside (0, 1].
   Status Validate() const;
+};
+
+struct AtlasRelighting {
+  bool enabled = false;
+  double gamma = 2.2;  // the cameras' encoding exponent (model::CameraEffects::gamma)
 };
 
 struct AtlasStats {
@@ -88,9 +105,12 @@ class AtlasRenderer {
   // fills the display atlas with the model view of `reference` (its materials and textures; parts at
   // their poses there for the hemisphere term, see scene_renderer.h) and computes the gutter fill.
   // Errors: kInvalidArgument for an empty atlas, kInternal from the driver (shaders, framebuffers).
+  // With relighting enabled, the lamps of `reference` that are on give the irradiance model; a scene
+  // without lamps is drawn without relighting. Errors: also kInvalidArgument for gamma <= 0.
   static Result<std::unique_ptr<AtlasRenderer>> Create(photometry::TextureAtlas atlas,
                                                        const model::SceneSnapshot& reference,
-                                                       const DrawOptions& model_shading = {});
+                                                       const DrawOptions& model_shading = {},
+                                                       const AtlasRelighting& relighting = {});
   ~AtlasRenderer();
   AtlasRenderer(const AtlasRenderer&) = delete;
   AtlasRenderer& operator=(const AtlasRenderer&) = delete;
@@ -117,19 +137,32 @@ class AtlasRenderer {
 
   const photometry::TextureAtlas& atlas() const { return atlas_; }
   AtlasStats stats() const;
+  // Draw culls, on the CPU, the parts outside the camera's view and the charts outside it of parts of
+  // many triangles (on by default; off draws everything, for comparison: the image is the same).
+  void set_draw_culling(bool on) { draw_culling_ = on; }
 
  private:
   AtlasRenderer() = default;
   // Resolves the whole display atlas.
   Status Resolve();
-  // The runs [first, first + count) of a part's atlas triangles that the source camera (camera_from_part,
-  // the visibility map's pinhole model) can see, into runs_.
+  // The runs [first, first + count) of a part's atlas triangles that a pinhole camera (camera_from_part,
+  // `view`) can see, into runs_: in front of the near plane and inside the view, and with `facing` also
+  // turned towards it by their interpolated normals (the bake's test).
   void VisibleRuns(const photometry::AtlasPartLayout& layout, const Rigid3& camera_from_part, const CameraModel& view,
-                   double near_plane);
+                   double near_plane, bool facing);
   Status DrawVisibility(const model::SceneSnapshot& snapshot, const RenderCamera& camera);
+  // Sets the relighting uniforms of `program` for `part` at `world_from_part` (off for a part at its
+  // reference pose or without one).
+  void SetRelighting(const GlProgram& program, int part_id, const Rigid3& world_from_part) const;
+  void UploadLamps(const GlProgram& program) const;
 
   photometry::TextureAtlas atlas_;
   std::map<int, const model::TriangleMesh*> source_mesh_of_part_;  // the mesh each layout was built from
+  bool draw_culling_ = true;
+  bool relight_ = false;
+  double gamma_ = 2.2;
+  photometry::IrradianceModel irradiance_;
+  std::map<int, Rigid3> reference_pose_;  // world_from_part in the reference snapshot
   GpuResourceCache cache_;
   GlProgram bake_program_;
   GlProgram clear_program_;

@@ -8,10 +8,12 @@
 #include <cmath>
 #include <memory>
 #include <numbers>
+#include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "presight/image/quality.h"
 #include "presight/model/mesh.h"
+#include "presight/photometry/irradiance_model.h"
 #include "presight/render/egl_context.h"
 #include "presight/testing/testing.h"
 
@@ -201,13 +203,17 @@ TEST_F(AtlasRendererTest, ReproducesThePlaneSeenFromTheSourceCamera) {
 }
 
 TEST_F(AtlasRendererTest, ASurfaceHiddenAtCaptureReceivesNothingFromItsOccluder) {
+  for (const bool sharp : {false, true}) {
+  SCOPED_TRACE(sharp ? "Catmull-Rom lookup" : "bilinear lookup");
   const model::SceneSnapshot with_box = Scene(true);
   const model::SceneSnapshot without_box = Scene(false);
   const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
   auto atlas = AtlasRenderer::Create(Layout(with_box, 0.01), with_box);
   ASSERT_TRUE(atlas.ok()) << atlas.error().message();
   const auto [photo, ids_then] = Photograph(with_box, camera);
-  ASSERT_TRUE((*atlas)->Bake(Source(photo, camera), with_box, {}).ok());
+  AtlasBakeOptions bake;
+  bake.sharp_lookup = sharp;
+  ASSERT_TRUE((*atlas)->Bake(Source(photo, camera), with_box, bake).ok());
   // By t_p the box is gone: the wall behind it was never seen.
   const Drawn drawn = Draw(**atlas, without_box, camera);
   int hidden = 0, hidden_textured = 0, red = 0;
@@ -225,6 +231,102 @@ TEST_F(AtlasRendererTest, ASurfaceHiddenAtCaptureReceivesNothingFromItsOccluder)
   EXPECT_LT(hidden_textured, hidden / 10);
   auto [atlas_image, atlas_textured] = *(*atlas)->ReadAtlas();
   EXPECT_GT(atlas_textured.CountValid(), 0);
+  }
+}
+
+// The spline lookup blurs less: an image of fine detail (noise a little smoothed) baked at one texel
+// per source pixel and drawn from the source camera comes back closer to itself than through the
+// bilinear lookup, on the same texels.
+TEST_F(AtlasRendererTest, TheSplineLookupKeepsMoreDetailThanBilinear) {
+  const model::SceneSnapshot scene = Scene(false);
+  const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+  Image detail(kWidth, kHeight, PixelFormat::kRgb8);
+  cv::RNG rng(7);
+  rng.fill(detail.mat(), cv::RNG::UNIFORM, cv::Scalar::all(30), cv::Scalar::all(225));
+  cv::GaussianBlur(detail.mat(), detail.mat(), cv::Size(0, 0), 0.8);
+  double psnr[2] = {0.0, 0.0};
+  int textured[2] = {0, 0};
+  for (const bool sharp : {false, true}) {
+    auto atlas = AtlasRenderer::Create(Layout(scene, 2.0 / 150.0), scene);
+    ASSERT_TRUE(atlas.ok()) << atlas.error().message();
+    AtlasBakeOptions bake;
+    bake.sharp_lookup = sharp;
+    ASSERT_TRUE((*atlas)->Bake(Source(detail, camera), scene, bake).ok());
+    const Drawn drawn = Draw(**atlas, scene, camera);
+    textured[sharp ? 1 : 0] = drawn.textured.CountValid();
+    auto p = Psnr(drawn.colour, detail, &drawn.textured);
+    ASSERT_TRUE(p.ok());
+    psnr[sharp ? 1 : 0] = *p;
+  }
+  RecordProperty("bilinear_psnr_db", std::to_string(psnr[0]));
+  RecordProperty("spline_psnr_db", std::to_string(psnr[1]));
+  EXPECT_GT(textured[0], kWidth * kHeight / 2);
+  EXPECT_EQ(textured[1], textured[0]);
+  EXPECT_GT(psnr[1], psnr[0] + 0.5) << psnr[0] << " dB bilinear";
+}
+
+// A part that moved since it was seen is drawn under the lighting of where it is now: turned away from
+// the lamp, the wall is darker by (H_now / H_then)^(1/gamma) of the irradiance model; a part at its
+// reference pose is drawn exactly as without relighting.
+TEST_F(AtlasRendererTest, RelightingCarriesAMovedPartToTheLightOfItsNewPlace) {
+  model::SceneSnapshot scene = Scene(false);
+  model::PosedLight lamp;
+  lamp.light.kind = model::Light::Kind::kPoint;
+  lamp.light.intensity = Eigen::Vector3f(2.0f, 2.0f, 2.0f);
+  lamp.world_from_light = Rigid3::Translation(Eigen::Vector3d(0.5, 0.0, 0.0));
+  scene.lights.push_back(lamp);
+  const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+  const Image photo = Photograph(scene, camera).first;
+  AtlasRelighting relighting;
+  relighting.enabled = true;
+  auto plain = AtlasRenderer::Create(Layout(scene, 0.01), scene);
+  auto relit = AtlasRenderer::Create(Layout(scene, 0.01), scene, {}, relighting);
+  ASSERT_TRUE(plain.ok() && relit.ok());
+  ASSERT_TRUE((*plain)->Bake(Source(photo, camera), scene, {}).ok());
+  ASSERT_TRUE((*relit)->Bake(Source(photo, camera), scene, {}).ok());
+  const Drawn still_plain = Draw(**plain, scene, camera);
+  const Drawn still_relit = Draw(**relit, scene, camera);
+  EXPECT_EQ(cv::norm(still_plain.colour.mat(), still_relit.colour.mat(), cv::NORM_INF), 0.0);
+
+  // The wall turns by 0.7 rad about its centre's vertical; the camera turns with it, so the view of the
+  // wall is the same and only its light changes.
+  const Eigen::Vector3d centre(2.0, 0.0, 0.0);
+  const Rigid3 turn = Rigid3::Translation(centre) *
+                      Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ())), Eigen::Vector3d::Zero()) *
+                      Rigid3::Translation(-centre);
+  const model::SceneSnapshot turned = [&] {
+    model::SceneSnapshot s = Scene(false, turn * scene.parts[0].world_from_part);
+    s.lights = scene.lights;
+    return s;
+  }();
+  RenderCamera follower = camera;
+  follower.world_from_camera = turn * camera.world_from_camera;
+  const Drawn moved_plain = Draw(**plain, turned, follower);
+  const Drawn moved_relit = Draw(**relit, turned, follower);
+  const photometry::IrradianceModel model = photometry::IrradianceModel::FromSnapshot(scene);
+  const Eigen::Vector3d normal = -Eigen::Vector3d::UnitX();  // the wall faces the camera
+  const double h_then = model.Irradiance(centre, normal).x();
+  const double h_now = model.Irradiance(turn * centre, turn.rotation() * normal).x();
+  ASSERT_LT(h_now, 0.9 * h_then);
+  const double expected = std::pow(h_now / h_then, 1.0 / 2.2);
+  // Around the image centre (the wall's centre): the ratio of the two draws.
+  double ratio_sum = 0.0;
+  int n = 0;
+  for (int y = kHeight / 2 - 4; y < kHeight / 2 + 4; ++y)
+    for (int x = kWidth / 2 - 4; x < kWidth / 2 + 4; ++x) {
+      const cv::Vec3b a = moved_relit.colour.mat().at<cv::Vec3b>(y, x);
+      const cv::Vec3b b = moved_plain.colour.mat().at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c) {
+        if (b[c] < 60) continue;
+        ratio_sum += static_cast<double>(a[c]) / b[c];
+        ++n;
+      }
+    }
+  ASSERT_GT(n, 50);
+  EXPECT_NEAR(ratio_sum / n, expected, 0.03);
+  RecordProperty("relight_ratio", std::to_string(ratio_sum / n));
+  RecordProperty("relight_expected", std::to_string(expected));
+  EXPECT_FALSE(AtlasRenderer::Create(Layout(scene, 0.01), scene, {}, {true, 0.0}).ok());
 }
 
 TEST_F(AtlasRendererTest, TexelsSeenEarlierKeepTheirColourOutOfView) {
@@ -304,6 +406,34 @@ TEST_F(AtlasRendererTest, CullingChartsDoesNotChangeTheBake) {
     EXPECT_GT(culled_mask.CountValid(), 0);
     EXPECT_EQ(cv::norm(culled_image.mat(), full_image.mat(), cv::NORM_INF), 0.0);
     EXPECT_EQ(cv::countNonZero(culled_mask.mat() != full_mask.mat()), 0);
+  }
+}
+
+// Culling parts and charts outside the view on the CPU leaves the drawn image as it was.
+TEST_F(AtlasRendererTest, CullingInTheDrawDoesNotChangeTheImage) {
+  const model::SceneSnapshot scene = Scene(true);
+  photometry::AtlasOptions options;
+  options.max_edge = 0.1;  // the wall in many charts
+  std::vector<photometry::AtlasPart> parts;
+  for (const model::PosedPart& part : scene.parts) parts.push_back({part.part_id, part.mesh, 0.01, nullptr});
+  auto layout = photometry::BuildTextureAtlas(parts, options);
+  ASSERT_TRUE(layout.ok()) << layout.error().message();
+  auto atlas = AtlasRenderer::Create(*layout, scene);
+  ASSERT_TRUE(atlas.ok());
+  const RenderCamera source = CameraAt({0.0, 0.0, 0.0});
+  ASSERT_TRUE((*atlas)->Bake(Source(Photograph(scene, source).first, source), scene, {}).ok());
+  // Views that see the wall's corner, part of it, and the box from close by with the wall mostly out of view.
+  for (const Eigen::Vector3d& at : {Eigen::Vector3d(1.2, 0.6, 0.5), Eigen::Vector3d(0.5, -0.5, 0.0),
+                                    Eigen::Vector3d(0.6, 0.05, 0.0)}) {
+    const RenderCamera camera = CameraAt(at);
+    (*atlas)->set_draw_culling(true);
+    const Drawn culled = Draw(**atlas, scene, camera);
+    (*atlas)->set_draw_culling(false);
+    const Drawn everything = Draw(**atlas, scene, camera);
+    EXPECT_GT(everything.textured.CountValid(), 0);
+    EXPECT_EQ(cv::norm(culled.colour.mat(), everything.colour.mat(), cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::countNonZero(culled.textured.mat() != everything.textured.mat()), 0);
+    EXPECT_EQ(cv::norm(culled.ids.mat(), everything.ids.mat(), cv::NORM_INF), 0.0);
   }
 }
 
