@@ -417,6 +417,12 @@ int main(int argc, char** argv) {
       TimeFrames(frames, [&] { failed |= !(*relit_or)->Draw(now, display, atlas_display, true, target).ok(); });
   const Timing atlas_colour_again =
       TimeFrames(frames, [&] { failed |= !atlas.Draw(now, display, atlas_display, true, target).ok(); });
+  // What an operator's display draws: colour alone (untextured pixels filled from the model in the
+  // shader, no weight or depth read back).
+  render::DrawOptions atlas_colour_only = atlas_display;
+  atlas_colour_only.write_depth = false;
+  const Timing atlas_screen =
+      TimeFrames(frames, [&] { failed |= !atlas.Draw(now, display, atlas_colour_only, true, target).ok(); });
   atlas.set_draw_culling(false);
   const Timing atlas_unculled =
       TimeFrames(frames, [&] { failed |= !atlas.Draw(now, display, atlas_display, true, target).ok(); });
@@ -449,6 +455,7 @@ int main(int argc, char** argv) {
   row("atlas, display, moved parts relit", atlas_relit);
   row("atlas, display (again, after the relit one)", atlas_colour_again);
   row("atlas, display, no culling on the CPU", atlas_unculled);
+  row("atlas, colour only (an operator's screen)", atlas_screen);
   row("model view (hemisphere, textures)", model_view);
   row("full-screen textured quad", quad);
   std::printf("pixels textured from the source: %.1f %%\n", 100.0 * textured_fraction);
@@ -466,7 +473,10 @@ int main(int argc, char** argv) {
       bake.p50, stats.charts_baked, stats.charts, bake_all.p50, charts_all, bake_all.p50 / bake.p50);
   std::printf("bake one image with the spline lookup: %.1f ms p50 (%.2fx the bilinear)\n", bake_spline.p50,
               bake_spline.p50 / bake.p50);
-  std::printf("ratio atlas / quad (p50): %.2f (display: %.2f); projective display / atlas display: %.1f\n",
-              atlas_full.p50 / quad.p50, atlas_colour.p50 / quad.p50, projective_colour.p50 / atlas_colour.p50);
+  std::printf(
+      "ratio atlas / quad (p50): %.2f (display: %.2f, colour only: %.2f); projective display / atlas display: "
+      "%.1f\n",
+      atlas_full.p50 / quad.p50, atlas_colour.p50 / quad.p50, atlas_screen.p50 / quad.p50,
+      projective_colour.p50 / atlas_colour.p50);
   return 0;
 }

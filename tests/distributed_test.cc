@@ -26,12 +26,18 @@ nlohmann::json ReadJson(const std::filesystem::path& path) {
 
 TEST(Distributed, ProcessesSurviveAnOutageWithoutReplayingStaleCommands) {
   const std::filesystem::path dir = std::filesystem::path(TempDir()) / "demo";
+  // One sample per pixel keeps the site's camera light on this machine.
+  const std::filesystem::path config = std::filesystem::path(TempDir()) / "session.yaml";
+  {
+    std::ofstream out(config);
+    out << "camera_samples_per_pixel: 1\ntruth_samples_per_pixel: 1\n";
+  }
   // Round trip 1 s (0.5 s each way); without the survey sweep the program moves from 1.5 s; the outage
   // cuts both directions for 0.5 s of site time while the arm moves.
   const CommandOutput r = RunPresight(
       "demo --processes --duration 4 --width 160 --height 90 --survey 0 --outages 2.5,3.0 "
-      "--domain 70 --out " +
-      dir.string());
+      "--domain 70 --config " +
+      config.string() + " --out " + dir.string());
   ASSERT_EQ(r.exit_status, 0) << r.err;
   EXPECT_TRUE(std::filesystem::exists(dir / "report.html"));
   EXPECT_TRUE(std::filesystem::exists(dir / "metrics.json"));

@@ -137,7 +137,8 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
 
   // Site: the robot first, then the world over time.
   const double max_round_trip = *std::max_element(config.round_trips.begin(), config.round_trips.end());
-  const double preroll = replay != nullptr ? replay->preroll : SessionPreroll(max_round_trip, config.image_rate, config.survey);
+  const double preroll =
+      replay != nullptr ? replay->preroll : SessionPreroll(max_round_trip, config.image_rate, config.survey);
   const double end = preroll + config.duration;
   ProgramRun run;
   if (replay != nullptr) {

@@ -55,8 +55,8 @@ struct SessionConfig {
   double jitter = 0.0;                      // [s] one-way jitter (standard deviation)
   double bandwidth_bps = 20e6;              // downlink [bit/s]; 0 = unlimited
   double image_rate = 10.0;                 // [Hz] camera images sent by the site
-  int jpeg_quality = 95;  // about 11 Mbit/s at 10 Hz of 640x480 work-cell images
-  double eval_rate = 5.0;  // [Hz] display frames compared with the truth
+  int jpeg_quality = 95;                    // about 11 Mbit/s at 10 Hz of 640x480 work-cell images
+  double eval_rate = 5.0;                   // [Hz] display frames compared with the truth
   int display_width = 1280;
   int display_height = 720;
   double head_motion = 1.0;  // scale of the operator's head motion (0 = still)

@@ -30,10 +30,10 @@ namespace {
 Status LoadSessionConfig(const std::string& path, eval::SessionConfig& config) {
   if (path.empty()) return OkStatus();
   PRESIGHT_ASSIGN_OR_RETURN(const ConfigNode root, ConfigNode::LoadFile(path));
-  PRESIGHT_TRY(root.CheckKeys({"scene", "duration", "round_trips", "jitter", "bandwidth_bps", "image_rate",
-                               "jpeg_quality", "eval_rate", "display_width", "display_height", "head_motion",
-                               "inject_pose_errors", "seed", "sample_frames", "survey", "camera_samples_per_pixel",
-                               "truth_samples_per_pixel"}));
+  PRESIGHT_TRY(
+      root.CheckKeys({"scene", "duration", "round_trips", "jitter", "bandwidth_bps", "image_rate", "jpeg_quality",
+                      "eval_rate", "display_width", "display_height", "head_motion", "inject_pose_errors", "seed",
+                      "sample_frames", "survey", "camera_samples_per_pixel", "truth_samples_per_pixel"}));
   PRESIGHT_ASSIGN_OR_RETURN(config.scene, root.GetStringOr("scene", config.scene));
   PRESIGHT_ASSIGN_OR_RETURN(config.duration, root.GetDoubleOr("duration", config.duration));
   if (root.Has("round_trips")) {

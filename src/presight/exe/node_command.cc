@@ -157,10 +157,9 @@ Result<eval::SessionResult> RunProcessesDemo(const eval::SessionConfig& config, 
   PRESIGHT_ASSIGN_OR_RETURN(
       const pid_t site,
       Spawn(with({"site", "--scene", config.scene, "--domain", site_domain, "--duration", FormatShortest(end + 0.5),
-                  "--image-rate", FormatShortest(config.image_rate), "--seed", std::to_string(config.seed),
-                  "--survey", FormatShortest(config.survey), "--samples-per-pixel",
-                  std::to_string(config.camera_samples_per_pixel), "--jpeg-quality",
-                  std::to_string(config.jpeg_quality)},
+                  "--image-rate", FormatShortest(config.image_rate), "--seed", std::to_string(config.seed), "--survey",
+                  FormatShortest(config.survey), "--samples-per-pixel", std::to_string(config.camera_samples_per_pixel),
+                  "--jpeg-quality", std::to_string(config.jpeg_quality)},
                  "site.json")));
   std::vector<std::string> link_args = {"link",
                                         "--site-domain",

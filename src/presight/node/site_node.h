@@ -43,7 +43,7 @@ struct SiteOptions {
   bool adaptive_coding = true;
   int image_width = 0;  // 0: the camera's own size
   uint64_t seed = 1;
-  double survey = 0.0;  // [s] the sensor head's survey sweep at the start (eval::HeadPan)
+  double survey = 0.0;        // [s] the sensor head's survey sweep at the start (eval::HeadPan)
   int samples_per_pixel = 1;  // of the camera images (sim::RenderOptions)
 
   Status Validate() const;

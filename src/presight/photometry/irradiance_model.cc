@@ -65,8 +65,9 @@ IrradianceModel IrradianceModel::FromSnapshot(const model::SceneSnapshot& snapsh
       // The front side: the side the vertex normals point to.
       Eigen::Vector3d normal = cross / (2.0 * area);
       if (!mesh.normals.empty()) {
-        const Eigen::Vector3d vertex_normals = part.world_from_part.rotation() *
-                                               (mesh.normals[t[0]] + mesh.normals[t[1]] + mesh.normals[t[2]]).cast<double>();
+        const Eigen::Vector3d vertex_normals =
+            part.world_from_part.rotation() *
+            (mesh.normals[t[0]] + mesh.normals[t[1]] + mesh.normals[t[2]]).cast<double>();
         if (vertex_normals.dot(normal) < 0.0) normal = -normal;
       }
       direct_sum += area * m.Direct((a + b + c) / 3.0, normal).cast<double>();

@@ -27,10 +27,10 @@ namespace presight::photometry {
 struct ModelLamp {
   enum class Kind { kPoint = 0, kSpot = 1, kArea = 2 };
   Kind kind = Kind::kPoint;
-  Eigen::Vector3f position = Eigen::Vector3f::Zero();   // world
-  Eigen::Vector3f axis = Eigen::Vector3f::UnitZ();      // world, the direction it emits along
-  Eigen::Vector3f power = Eigen::Vector3f::Zero();      // [W/sr]: intensity, or radiance x area
-  float spot_inner = 0.0f, spot_outer = 0.0f;           // [rad] half angles (spot)
+  Eigen::Vector3f position = Eigen::Vector3f::Zero();  // world
+  Eigen::Vector3f axis = Eigen::Vector3f::UnitZ();     // world, the direction it emits along
+  Eigen::Vector3f power = Eigen::Vector3f::Zero();     // [W/sr]: intensity, or radiance x area
+  float spot_inner = 0.0f, spot_outer = 0.0f;          // [rad] half angles (spot)
 };
 
 class IrradianceModel {

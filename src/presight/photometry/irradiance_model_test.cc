@@ -19,7 +19,8 @@ model::PosedLight Lamp(model::Light::Kind kind, const Eigen::Vector3d& at, const
   posed.light.radiance = power;
   posed.light.size = Eigen::Vector2d(0.5, 0.2);
   // Emitting downwards (-z of the world): the lamp's +z turned over.
-  posed.world_from_light = Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX())), at);
+  posed.world_from_light =
+      Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX())), at);
   return posed;
 }
 
@@ -50,9 +51,9 @@ TEST(IrradianceModel, SpotConeAreaLampAndLampsThatAreOff) {
   const IrradianceModel m = IrradianceModel::FromSnapshot(snapshot);
   ASSERT_EQ(m.lamps().size(), 1u);
   const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-  EXPECT_NEAR(m.Irradiance(Eigen::Vector3d::Zero(), up).x(), 1.0, 1e-5);             // on the axis
-  EXPECT_EQ(m.Irradiance(Eigen::Vector3d(std::tan(0.5), 0, 0), up).x(), 0.0f);       // outside the cone
-  const double half = 0.3;                                                             // half-way: smoothstep 1/2
+  EXPECT_NEAR(m.Irradiance(Eigen::Vector3d::Zero(), up).x(), 1.0, 1e-5);        // on the axis
+  EXPECT_EQ(m.Irradiance(Eigen::Vector3d(std::tan(0.5), 0, 0), up).x(), 0.0f);  // outside the cone
+  const double half = 0.3;                                                      // half-way: smoothstep 1/2
   const Eigen::Vector3d at(std::tan(half), 0, 0);
   const double d2 = 1.0 + std::tan(half) * std::tan(half);
   EXPECT_NEAR(m.Irradiance(at, up).x(), 0.5 * std::cos(half) / d2, 1e-4);

@@ -81,7 +81,7 @@ struct AtlasMemoryOptions {
   // resolution and viewing angle, over about the last ten of them (less noise and fewer JPEG artefacts
   // than the newest image alone; a changed surface is caught by the accuracy monitor, see below).
   double older_weight = 0.9;
-  int occluder_margin = 1;     // render::AtlasBakeOptions::occluder_margin
+  int occluder_margin = 1;  // render::AtlasBakeOptions::occluder_margin
   // Carry the texels of moved parts (the arm, a carried tool) to the lighting of where they are now
   // (render::AtlasRelighting, from the local model's lamps; the cameras' gamma from its first camera).
   bool relight_moved_parts = true;

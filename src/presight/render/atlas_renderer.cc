@@ -636,6 +636,18 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   return r;
 }
 
+void AtlasRenderer::MultiDraw(const std::vector<std::pair<int, int>>& runs, int indices_per_triangle) {
+  run_counts_.clear();
+  run_offsets_.clear();
+  for (const auto& [first, count] : runs) {
+    run_counts_.push_back(indices_per_triangle * count);
+    run_offsets_.push_back(
+        reinterpret_cast<const void*>(static_cast<std::uintptr_t>(first) * indices_per_triangle * sizeof(unsigned)));
+  }
+  glMultiDrawElements(GL_TRIANGLES, run_counts_.data(), GL_UNSIGNED_INT, run_offsets_.data(),
+                      static_cast<GLsizei>(run_counts_.size()));
+}
+
 void AtlasRenderer::UploadLamps(const GlProgram& program) const {
   const GLuint p = program.id();
   const std::vector<photometry::ModelLamp>& lamps = irradiance_.lamps();
@@ -854,15 +866,8 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
     SetRelighting(bake, part.part_id, part.world_from_part);
     const MeshBuffers& buffers = cache_.Mesh(layout->mesh);
     glBindVertexArray(buffers.vertex_array);
-    run_counts_.clear();
-    run_offsets_.clear();
-    for (const auto& [first, count] : runs_) {
-      run_counts_.push_back(3 * count);
-      run_offsets_.push_back(reinterpret_cast<const void*>(static_cast<std::uintptr_t>(first) * 3 * sizeof(unsigned)));
-      charts_baked_ += count;
-    }
-    glMultiDrawElements(GL_TRIANGLES, run_counts_.data(), GL_UNSIGNED_INT, run_offsets_.data(),
-                        static_cast<GLsizei>(run_counts_.size()));
+    for (const auto& run : runs_) charts_baked_ += run.second;
+    MultiDraw(runs_, 3);
     baked_runs_.emplace_back(part.part_id, runs_);
     ++parts_baked_;
   }
@@ -878,15 +883,7 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
     for (const auto& [part_id, runs] : baked_runs_) {
       const MeshBuffers& buffers = cache_.Mesh(resolve_rects_.at(part_id));
       glBindVertexArray(buffers.vertex_array);
-      run_counts_.clear();
-      run_offsets_.clear();
-      for (const auto& [first, count] : runs) {
-        run_counts_.push_back(6 * count);
-        run_offsets_.push_back(
-            reinterpret_cast<const void*>(static_cast<std::uintptr_t>(first) * 6 * sizeof(unsigned)));
-      }
-      glMultiDrawElements(GL_TRIANGLES, run_counts_.data(), GL_UNSIGNED_INT, run_offsets_.data(),
-                          static_cast<GLsizei>(run_counts_.size()));
+      MultiDraw(runs, 6);
     }
     glBindVertexArray(0);
   } else {
@@ -986,6 +983,7 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   const Eigen::Matrix4d clip_from_camera = ClipFromCamera(camera.model, camera.near_plane, camera.far_plane);
   const Rigid3 camera_from_world = camera.world_from_camera.Inverse();
   draw_order_.clear();
+  charts_drawn_ = 0;
   for (int i = 0; i < static_cast<int>(snapshot_now.parts.size()); ++i) {
     const model::PosedPart& part = snapshot_now.parts[i];
     if (part.mesh == nullptr || part.mesh->triangles.empty()) continue;
@@ -1030,16 +1028,10 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     const MeshBuffers& buffers = cache_.Mesh(in_atlas ? layout->mesh : part.mesh);
     glBindVertexArray(buffers.vertex_array);
     if (cull_charts) {
-      run_counts_.clear();
-      run_offsets_.clear();
-      for (const auto& [first, count] : runs_) {
-        run_counts_.push_back(3 * count);
-        run_offsets_.push_back(
-            reinterpret_cast<const void*>(static_cast<std::uintptr_t>(first) * 3 * sizeof(unsigned)));
-      }
-      glMultiDrawElements(GL_TRIANGLES, run_counts_.data(), GL_UNSIGNED_INT, run_offsets_.data(),
-                          static_cast<GLsizei>(run_counts_.size()));
+      MultiDraw(runs_, 3);
+      for (const auto& run : runs_) charts_drawn_ += run.second;
     } else {
+      charts_drawn_ += buffers.index_count / 3;
       glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
     }
   }
@@ -1070,6 +1062,7 @@ AtlasStats AtlasRenderer::stats() const {
   s.frames = frames_;
   s.parts_baked = parts_baked_;
   s.charts_baked = charts_baked_;
+  s.charts_drawn = charts_drawn_;
   s.charts = charts_;
   s.occupancy = atlas_.occupancy;
   return s;

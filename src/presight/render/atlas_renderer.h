@@ -72,7 +72,7 @@ struct AtlasBakeOptions {
   // texel's surface (bilinearly elsewhere): the display's bilinear lookup then blurs the baked texture
   // about as much as one bilinear resampling of the image. Which texels are baked does not change.
   bool sharp_lookup = false;
-  std::vector<int> untextured_part_ids;    // parts that receive no texture
+  std::vector<int> untextured_part_ids;  // parts that receive no texture
   // Draw only the charts that can be seen (on the CPU: each triangle in front of the source camera,
   // inside its view and facing it) and resolve only the texels they reach. false draws every chart of a
   // part in view and resolves the whole atlas; the baked result is the same.
@@ -95,6 +95,7 @@ struct AtlasStats {
   int64_t frames = 0;      // Draw calls that drew
   int parts_baked = 0;     // parts in view in the last bake
   int charts_baked = 0;    // charts (atlas triangles) drawn in the last bake
+  int charts_drawn = 0;    // atlas triangles sent to the rasterizer by the last Draw (after culling)
   int charts = 0;          // in the atlas
   double occupancy = 0.0;  // of the layout
 };
@@ -155,6 +156,9 @@ class AtlasRenderer {
   // reference pose or without one).
   void SetRelighting(const GlProgram& program, int part_id, const Rigid3& world_from_part) const;
   void UploadLamps(const GlProgram& program) const;
+  // Draws the runs [first, first + count) of the bound element buffer, indices_per_triangle indices per
+  // unit of a run (3 for a chart, 6 for a chart's resolve rectangle).
+  void MultiDraw(const std::vector<std::pair<int, int>>& runs, int indices_per_triangle);
 
   photometry::TextureAtlas atlas_;
   std::map<int, const model::TriangleMesh*> source_mesh_of_part_;  // the mesh each layout was built from
@@ -198,6 +202,7 @@ class AtlasRenderer {
   int64_t frames_ = 0;
   int parts_baked_ = 0;
   int charts_baked_ = 0;
+  int charts_drawn_ = 0;
   int charts_ = 0;
 };
 

@@ -204,33 +204,33 @@ TEST_F(AtlasRendererTest, ReproducesThePlaneSeenFromTheSourceCamera) {
 
 TEST_F(AtlasRendererTest, ASurfaceHiddenAtCaptureReceivesNothingFromItsOccluder) {
   for (const bool sharp : {false, true}) {
-  SCOPED_TRACE(sharp ? "Catmull-Rom lookup" : "bilinear lookup");
-  const model::SceneSnapshot with_box = Scene(true);
-  const model::SceneSnapshot without_box = Scene(false);
-  const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
-  auto atlas = AtlasRenderer::Create(Layout(with_box, 0.01), with_box);
-  ASSERT_TRUE(atlas.ok()) << atlas.error().message();
-  const auto [photo, ids_then] = Photograph(with_box, camera);
-  AtlasBakeOptions bake;
-  bake.sharp_lookup = sharp;
-  ASSERT_TRUE((*atlas)->Bake(Source(photo, camera), with_box, bake).ok());
-  // By t_p the box is gone: the wall behind it was never seen.
-  const Drawn drawn = Draw(**atlas, without_box, camera);
-  int hidden = 0, hidden_textured = 0, red = 0;
-  for (int y = 0; y < kHeight; ++y)
-    for (int x = 0; x < kWidth; ++x) {
-      const cv::Vec3b c = drawn.colour.mat().at<cv::Vec3b>(y, x);
-      if (drawn.textured.IsValid(x, y)) red += c[0] > 150 && c[1] < 60 && c[2] < 60;
-      if (ids_then.mat().at<int32_t>(y, x) != kBoxId) continue;
-      ++hidden;
-      hidden_textured += drawn.textured.IsValid(x, y);
-    }
-  ASSERT_GT(hidden, 300);
-  EXPECT_EQ(red, 0);  // not even at the box's silhouette
-  // Only the wall texels within the lookup's reach of the silhouette border may be textured.
-  EXPECT_LT(hidden_textured, hidden / 10);
-  auto [atlas_image, atlas_textured] = *(*atlas)->ReadAtlas();
-  EXPECT_GT(atlas_textured.CountValid(), 0);
+    SCOPED_TRACE(sharp ? "Catmull-Rom lookup" : "bilinear lookup");
+    const model::SceneSnapshot with_box = Scene(true);
+    const model::SceneSnapshot without_box = Scene(false);
+    const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+    auto atlas = AtlasRenderer::Create(Layout(with_box, 0.01), with_box);
+    ASSERT_TRUE(atlas.ok()) << atlas.error().message();
+    const auto [photo, ids_then] = Photograph(with_box, camera);
+    AtlasBakeOptions bake;
+    bake.sharp_lookup = sharp;
+    ASSERT_TRUE((*atlas)->Bake(Source(photo, camera), with_box, bake).ok());
+    // By t_p the box is gone: the wall behind it was never seen.
+    const Drawn drawn = Draw(**atlas, without_box, camera);
+    int hidden = 0, hidden_textured = 0, red = 0;
+    for (int y = 0; y < kHeight; ++y)
+      for (int x = 0; x < kWidth; ++x) {
+        const cv::Vec3b c = drawn.colour.mat().at<cv::Vec3b>(y, x);
+        if (drawn.textured.IsValid(x, y)) red += c[0] > 150 && c[1] < 60 && c[2] < 60;
+        if (ids_then.mat().at<int32_t>(y, x) != kBoxId) continue;
+        ++hidden;
+        hidden_textured += drawn.textured.IsValid(x, y);
+      }
+    ASSERT_GT(hidden, 300);
+    EXPECT_EQ(red, 0);  // not even at the box's silhouette
+    // Only the wall texels within the lookup's reach of the silhouette border may be textured.
+    EXPECT_LT(hidden_textured, hidden / 10);
+    auto [atlas_image, atlas_textured] = *(*atlas)->ReadAtlas();
+    EXPECT_GT(atlas_textured.CountValid(), 0);
   }
 }
 
@@ -291,9 +291,10 @@ TEST_F(AtlasRendererTest, RelightingCarriesAMovedPartToTheLightOfItsNewPlace) {
   // The wall turns by 0.7 rad about its centre's vertical; the camera turns with it, so the view of the
   // wall is the same and only its light changes.
   const Eigen::Vector3d centre(2.0, 0.0, 0.0);
-  const Rigid3 turn = Rigid3::Translation(centre) *
-                      Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ())), Eigen::Vector3d::Zero()) *
-                      Rigid3::Translation(-centre);
+  const Rigid3 turn =
+      Rigid3::Translation(centre) *
+      Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ())), Eigen::Vector3d::Zero()) *
+      Rigid3::Translation(-centre);
   const model::SceneSnapshot turned = [&] {
     model::SceneSnapshot s = Scene(false, turn * scene.parts[0].world_from_part);
     s.lights = scene.lights;
@@ -423,8 +424,8 @@ TEST_F(AtlasRendererTest, CullingInTheDrawDoesNotChangeTheImage) {
   const RenderCamera source = CameraAt({0.0, 0.0, 0.0});
   ASSERT_TRUE((*atlas)->Bake(Source(Photograph(scene, source).first, source), scene, {}).ok());
   // Views that see the wall's corner, part of it, and the box from close by with the wall mostly out of view.
-  for (const Eigen::Vector3d& at : {Eigen::Vector3d(1.2, 0.6, 0.5), Eigen::Vector3d(0.5, -0.5, 0.0),
-                                    Eigen::Vector3d(0.6, 0.05, 0.0)}) {
+  for (const Eigen::Vector3d& at :
+       {Eigen::Vector3d(1.2, 0.6, 0.5), Eigen::Vector3d(0.5, -0.5, 0.0), Eigen::Vector3d(0.6, 0.05, 0.0)}) {
     const RenderCamera camera = CameraAt(at);
     (*atlas)->set_draw_culling(true);
     const Drawn culled = Draw(**atlas, scene, camera);
