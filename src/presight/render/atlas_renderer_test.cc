@@ -15,25 +15,19 @@
 #include "presight/model/mesh.h"
 #include "presight/photometry/irradiance_model.h"
 #include "presight/render/egl_context.h"
+#include "presight/render/render_test_scenes.h"
 #include "presight/testing/testing.h"
 
 namespace presight::render {
 namespace {
 
-constexpr int kWidth = 160;
-constexpr int kHeight = 120;
+using test_scenes::kHeight;
+using test_scenes::kWidth;
 constexpr int kWallId = 1;
 constexpr int kBoxId = 2;
 
 CameraModel SmallCamera() {
-  CameraModel model;
-  model.width = kWidth;
-  model.height = kHeight;
-  model.fx = 150.0;
-  model.fy = 150.0;
-  model.cx = 79.5;
-  model.cy = 59.5;
-  return model;
+  return test_scenes::TestCamera(150.0, 150.0, 79.5, 59.5);
 }
 
 // The camera looks along world +x; image right = world -y, image down = world -z.

@@ -10,74 +10,18 @@
 #include "presight/image/quality.h"
 #include "presight/model/mesh.h"
 #include "presight/render/egl_context.h"
+#include "presight/render/render_test_scenes.h"
 #include "presight/render/scene_renderer.h"
 #include "presight/testing/testing.h"
 
 namespace presight::render {
 namespace {
 
-constexpr int kWidth = 160;
-constexpr int kHeight = 120;
+using test_scenes::kHeight;
+namespace ts = test_scenes;
+using test_scenes::kWidth;
 constexpr int kWallId = 1;
 constexpr int kBoxId = 2;
-
-CameraModel SmallCamera() {
-  CameraModel model;
-  model.width = kWidth;
-  model.height = kHeight;
-  model.fx = 150.0;
-  model.fy = 152.0;
-  model.cx = 79.3;
-  model.cy = 60.8;
-  return model;
-}
-
-Rigid3 WorldFromCamera() {
-  return Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1.0, 0.1).normalized())),
-                Eigen::Vector3d(0.5, -0.3, 0.2));
-}
-
-// A part pose given in the camera frame, its +z turned towards the camera.
-Rigid3 FacingCamera(const Eigen::Vector3d& position_in_camera, double tilt = 0.0) {
-  const Eigen::Quaterniond rotation(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()) *
-                                    Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY()));
-  return WorldFromCamera() * Rigid3(rotation, position_in_camera);
-}
-
-// A part pose given in the camera frame, turned by `yaw` about the camera's y axis.
-Rigid3 InCamera(const Eigen::Vector3d& position_in_camera, double yaw = 0.0) {
-  return WorldFromCamera() *
-         Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY())), position_in_camera);
-}
-
-model::PosedPart MakePart(int part_id, std::shared_ptr<const model::TriangleMesh> mesh, int material,
-                          const Rigid3& world_from_part) {
-  model::PosedPart part;
-  part.part_id = part_id;
-  part.object_id = part_id;
-  part.name = "part_" + std::to_string(part_id);
-  part.mesh = std::move(mesh);
-  part.material = material;
-  part.world_from_part = world_from_part;
-  return part;
-}
-
-model::SceneSnapshot MakeSnapshot(std::vector<model::PosedPart> parts, std::vector<model::Material> materials,
-                                  std::vector<model::Texture> textures = {}) {
-  model::SceneSnapshot snapshot;
-  snapshot.parts = std::move(parts);
-  snapshot.materials = std::make_shared<const std::vector<model::Material>>(std::move(materials));
-  snapshot.textures = std::make_shared<const std::vector<model::Texture>>(std::move(textures));
-  return snapshot;
-}
-
-model::Material Flat(const Eigen::Vector3f& albedo, int texture = -1, float uv_scale = 1.0f) {
-  model::Material material;
-  material.albedo = albedo;
-  material.texture = texture;
-  material.uv_scale = uv_scale;
-  return material;
-}
 
 // A smooth colour pattern on a plane, sRGB 0..255, of the plane-frame point (x, y) [m].
 cv::Vec3d Pattern(double x, double y) {
@@ -122,8 +66,8 @@ class ProjectiveTextureTest : public ::testing::Test {
     auto target = RenderTarget::Create(kWidth, kHeight);
     ASSERT_TRUE(target.ok()) << target.error().message();
     target_ = std::move(*target);
-    camera_.model = SmallCamera();
-    camera_.world_from_camera = WorldFromCamera();
+    camera_.model = ts::SmallCamera();
+    camera_.world_from_camera = ts::WorldFromCamera();
     camera_.near_plane = 0.1;
     camera_.far_plane = 20.0;
   }
@@ -157,9 +101,9 @@ class ProjectiveTextureTest : public ::testing::Test {
     std::vector<model::Material> materials;
     std::vector<model::Texture> textures;
     model::SceneSnapshot At(const Rigid3& world_from_box) const {
-      return MakeSnapshot({MakePart(kWallId, wall, 0, FacingCamera(Eigen::Vector3d(0.0, 0.0, 3.0))),
-                           MakePart(kBoxId, box, 1, world_from_box)},
-                          materials, textures);
+      return ts::MakeSnapshot({ts::MakePart(kWallId, wall, 0, ts::FacingCamera(Eigen::Vector3d(0.0, 0.0, 3.0))),
+                               ts::MakePart(kBoxId, box, 1, world_from_box)},
+                              materials, textures);
     }
   };
   static BoxScene MakeBoxScene() {
@@ -177,7 +121,7 @@ class ProjectiveTextureTest : public ::testing::Test {
       }
     }
     scene.textures = {texture};
-    scene.materials = {Flat({0.1f, 0.6f, 0.1f}), Flat({1.0f, 1.0f, 1.0f}, 0, static_cast<float>(1.0 / size))};
+    scene.materials = {ts::Flat({0.1f, 0.6f, 0.1f}), ts::Flat({1.0f, 1.0f, 1.0f}, 0, static_cast<float>(1.0 / size))};
     return scene;
   }
 
@@ -191,7 +135,7 @@ EglContext* ProjectiveTextureTest::context_ = nullptr;
 TEST_F(ProjectiveTextureTest, ReproducesTheSourceImageSeenFromTheSourceCamera) {
   // A distorted source camera photographs a plane with a smooth pattern; drawn from the same pose with
   // the undistorted camera, the prediction is the undistorted photograph.
-  CameraModel source_camera = SmallCamera();
+  CameraModel source_camera = ts::SmallCamera();
   source_camera.distortion.k1 = -0.18;
   source_camera.distortion.k2 = 0.04;
   source_camera.distortion.p1 = 0.0008;
@@ -199,8 +143,9 @@ TEST_F(ProjectiveTextureTest, ReproducesTheSourceImageSeenFromTheSourceCamera) {
   source_camera.distortion.k3 = 0.01;
   const double size = 8.0;
   auto plane = std::make_shared<const model::TriangleMesh>(model::MakePlane(size, size, 4, 4));
-  const Rigid3 world_from_plane = FacingCamera(Eigen::Vector3d(0.1, 0.0, 2.5), 0.4);
-  const auto snapshot = MakeSnapshot({MakePart(kWallId, plane, 0, world_from_plane)}, {Flat({0.5f, 0.5f, 0.5f})});
+  const Rigid3 world_from_plane = ts::FacingCamera(Eigen::Vector3d(0.1, 0.0, 2.5), 0.4);
+  const auto snapshot =
+      ts::MakeSnapshot({ts::MakePart(kWallId, plane, 0, world_from_plane)}, {ts::Flat({0.5f, 0.5f, 0.5f})});
   const Rigid3 camera_from_plane = camera_.world_from_camera.Inverse() * world_from_plane;
   const Rigid3 plane_from_camera = camera_from_plane.Inverse();
   const Eigen::Vector3d normal = camera_from_plane.RotateVector(Eigen::Vector3d::UnitZ());
@@ -263,13 +208,15 @@ TEST_F(ProjectiveTextureTest, ReproducesTheSourceImageSeenFromTheSourceCamera) {
 TEST_F(ProjectiveTextureTest, SurfaceHiddenAtCaptureGetsNoTextureFromItsOccluder) {
   auto wall = std::make_shared<const model::TriangleMesh>(model::MakePlane(6.0, 6.0));
   auto box = std::make_shared<const model::TriangleMesh>(model::MakeBox(Eigen::Vector3d(0.5, 0.5, 0.5)));
-  const std::vector<model::Material> materials = {Flat({0.1f, 0.6f, 0.1f}), Flat({0.8f, 0.05f, 0.05f})};
-  const Rigid3 world_from_wall = FacingCamera(Eigen::Vector3d(0.0, 0.0, 3.0));
-  const auto then = MakeSnapshot(
-      {MakePart(kWallId, wall, 0, world_from_wall), MakePart(kBoxId, box, 1, InCamera({0.0, 0.0, 2.0}))}, materials);
+  const std::vector<model::Material> materials = {ts::Flat({0.1f, 0.6f, 0.1f}), ts::Flat({0.8f, 0.05f, 0.05f})};
+  const Rigid3 world_from_wall = ts::FacingCamera(Eigen::Vector3d(0.0, 0.0, 3.0));
+  const auto then = ts::MakeSnapshot(
+      {ts::MakePart(kWallId, wall, 0, world_from_wall), ts::MakePart(kBoxId, box, 1, ts::InCamera({0.0, 0.0, 2.0}))},
+      materials);
   // By t_p the box has gone out of view, revealing the wall behind it.
-  const auto now = MakeSnapshot(
-      {MakePart(kWallId, wall, 0, world_from_wall), MakePart(kBoxId, box, 1, InCamera({5.0, 0.0, 2.0}))}, materials);
+  const auto now = ts::MakeSnapshot(
+      {ts::MakePart(kWallId, wall, 0, world_from_wall), ts::MakePart(kBoxId, box, 1, ts::InCamera({5.0, 0.0, 2.0}))},
+      materials);
   Image ids_then;
   const Image photo = Photograph(then, &ids_then);
   ASSERT_TRUE(renderer_->SetSource(0, SourceFrom(photo), then).ok());
@@ -302,8 +249,8 @@ TEST_F(ProjectiveTextureTest, SurfaceHiddenAtCaptureGetsNoTextureFromItsOccluder
 
 TEST_F(ProjectiveTextureTest, TextureFollowsAPartThatMoved) {
   const BoxScene scene = MakeBoxScene();
-  const auto then = scene.At(InCamera({-0.25, 0.05, 2.0}, 0.5));
-  const auto now = scene.At(InCamera({0.2, -0.05, 2.1}, 0.35));
+  const auto then = scene.At(ts::InCamera({-0.25, 0.05, 2.0}, 0.5));
+  const auto now = scene.At(ts::InCamera({0.2, -0.05, 2.1}, 0.35));
   const Image photo = Photograph(then);
   Image ids_now;
   const Image truth = Photograph(now, &ids_now);
@@ -332,7 +279,7 @@ TEST_F(ProjectiveTextureTest, TextureFollowsAPartThatMoved) {
 
 TEST_F(ProjectiveTextureTest, ExcludedPartsGetNoTexture) {
   const BoxScene scene = MakeBoxScene();
-  const auto snapshot = scene.At(InCamera({0.0, 0.0, 2.0}, 0.4));
+  const auto snapshot = scene.At(ts::InCamera({0.0, 0.0, 2.0}, 0.4));
   const Image photo = Photograph(snapshot);
   ASSERT_TRUE(renderer_->SetSource(0, SourceFrom(photo), snapshot).ok());
   ProjectiveOptions options;
@@ -349,8 +296,9 @@ TEST_F(ProjectiveTextureTest, ExcludedPartsGetNoTexture) {
 
 TEST_F(ProjectiveTextureTest, MaskedSourcePixelsAreIgnored) {
   auto wall = std::make_shared<const model::TriangleMesh>(model::MakePlane(6.0, 6.0));
-  const auto snapshot = MakeSnapshot({MakePart(kWallId, wall, 0, FacingCamera(Eigen::Vector3d(0.0, 0.0, 3.0)))},
-                                     {Flat({0.3f, 0.3f, 0.3f})});
+  const auto snapshot =
+      ts::MakeSnapshot({ts::MakePart(kWallId, wall, 0, ts::FacingCamera(Eigen::Vector3d(0.0, 0.0, 3.0)))},
+                       {ts::Flat({0.3f, 0.3f, 0.3f})});
   SourceImage source = SourceFrom(Photograph(snapshot));
   source.valid = Mask(kWidth, kHeight, true);
   for (int v = 0; v < kHeight; ++v) {
@@ -372,8 +320,9 @@ TEST_F(ProjectiveTextureTest, MaskedSourcePixelsAreIgnored) {
 
 TEST_F(ProjectiveTextureTest, SourcesBlendByWeight) {
   auto wall = std::make_shared<const model::TriangleMesh>(model::MakePlane(6.0, 6.0));
-  const auto snapshot = MakeSnapshot({MakePart(kWallId, wall, 0, FacingCamera(Eigen::Vector3d(0.0, 0.0, 3.0), 0.3))},
-                                     {Flat({0.3f, 0.3f, 0.3f})});
+  const auto snapshot =
+      ts::MakeSnapshot({ts::MakePart(kWallId, wall, 0, ts::FacingCamera(Eigen::Vector3d(0.0, 0.0, 3.0), 0.3))},
+                       {ts::Flat({0.3f, 0.3f, 0.3f})});
   Image first(kWidth, kHeight, PixelFormat::kRgb8);
   first.mat().setTo(cv::Scalar(200, 50, 50));
   Image second(kWidth, kHeight, PixelFormat::kRgb8);
@@ -407,7 +356,7 @@ TEST_F(ProjectiveTextureTest, SourcesBlendByWeight) {
 
 TEST_F(ProjectiveTextureTest, SourceImagesAreUploadedOncePerSetSource) {
   const BoxScene scene = MakeBoxScene();
-  const auto snapshot = scene.At(InCamera({0.0, 0.0, 2.0}, 0.4));
+  const auto snapshot = scene.At(ts::InCamera({0.0, 0.0, 2.0}, 0.4));
   ASSERT_TRUE(renderer_->SetSource(0, SourceFrom(Photograph(snapshot)), snapshot).ok());
   const RendererStats before = renderer_->stats();
   for (int frame = 0; frame < 4; ++frame) {
@@ -421,7 +370,7 @@ TEST_F(ProjectiveTextureTest, SourceImagesAreUploadedOncePerSetSource) {
 }
 
 TEST_F(ProjectiveTextureTest, RejectsBadSourcesAndOptions) {
-  const auto snapshot = MakeSnapshot({}, {});
+  const auto snapshot = ts::MakeSnapshot({}, {});
   SourceImage source = SourceFrom(Image(kWidth, kHeight, PixelFormat::kRgb8));
   auto status = renderer_->SetSource(kMaxSources, source, snapshot);
   ASSERT_FALSE(status.ok());

@@ -10,66 +10,15 @@
 
 #include "presight/model/mesh.h"
 #include "presight/render/egl_context.h"
+#include "presight/render/render_test_scenes.h"
 #include "presight/testing/testing.h"
 
 namespace presight::render {
 namespace {
 
-constexpr int kWidth = 160;
-constexpr int kHeight = 120;
-
-CameraModel SmallCamera() {
-  CameraModel model;
-  model.width = kWidth;
-  model.height = kHeight;
-  model.fx = 150.0;
-  model.fy = 152.0;
-  model.cx = 79.3;
-  model.cy = 60.8;
-  return model;
-}
-
-// A camera somewhere in the world, not aligned with its axes.
-Rigid3 WorldFromCamera() {
-  return Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(0.2, 1.0, 0.1).normalized())),
-                Eigen::Vector3d(0.5, -0.3, 0.2));
-}
-
-// Turns a part's +z towards the camera (whose z looks forward).
-Rigid3 FacingCamera(const Eigen::Vector3d& position_in_camera, double tilt = 0.0) {
-  const Eigen::Quaterniond rotation(Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()) *
-                                    Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY()));
-  return WorldFromCamera() * Rigid3(rotation, position_in_camera);
-}
-
-model::PosedPart MakePart(int part_id, std::shared_ptr<const model::TriangleMesh> mesh, int material,
-                          const Rigid3& world_from_part) {
-  model::PosedPart part;
-  part.part_id = part_id;
-  part.object_id = part_id;
-  part.name = "part_" + std::to_string(part_id);
-  part.mesh = std::move(mesh);
-  part.material = material;
-  part.world_from_part = world_from_part;
-  return part;
-}
-
-model::SceneSnapshot MakeSnapshot(std::vector<model::PosedPart> parts, std::vector<model::Material> materials,
-                                  std::vector<model::Texture> textures = {}) {
-  model::SceneSnapshot snapshot;
-  snapshot.parts = std::move(parts);
-  snapshot.materials = std::make_shared<const std::vector<model::Material>>(std::move(materials));
-  snapshot.textures = std::make_shared<const std::vector<model::Texture>>(std::move(textures));
-  return snapshot;
-}
-
-model::Material Flat(const Eigen::Vector3f& albedo, int texture = -1, float uv_scale = 1.0f) {
-  model::Material material;
-  material.albedo = albedo;
-  material.texture = texture;
-  material.uv_scale = uv_scale;
-  return material;
-}
+using test_scenes::kHeight;
+namespace ts = test_scenes;
+using test_scenes::kWidth;
 
 double SrgbToLinear(double encoded) {
   return encoded <= 0.04045 ? encoded / 12.92 : std::pow((encoded + 0.055) / 1.055, 2.4);
@@ -97,8 +46,8 @@ class SceneRendererTest : public ::testing::Test {
     auto target = RenderTarget::Create(kWidth, kHeight);
     ASSERT_TRUE(target.ok()) << target.error().message();
     target_ = std::move(*target);
-    camera_.model = SmallCamera();
-    camera_.world_from_camera = WorldFromCamera();
+    camera_.model = ts::SmallCamera();
+    camera_.world_from_camera = ts::WorldFromCamera();
     camera_.near_plane = 0.1;
     camera_.far_plane = 20.0;
   }
@@ -119,8 +68,8 @@ TEST_F(SceneRendererTest, DepthReadBackEqualsThePlanesTrueDepth) {
   auto plane = std::make_shared<const model::TriangleMesh>(model::MakePlane(size, size));
   const Eigen::Vector3d centre_in_camera(0.05, -0.02, 2.0);
   const double tilt = 0.6;
-  const Rigid3 world_from_plane = FacingCamera(centre_in_camera, tilt);
-  const auto snapshot = MakeSnapshot({MakePart(4, plane, 0, world_from_plane)}, {Flat({0.5f, 0.5f, 0.5f})});
+  const Rigid3 world_from_plane = ts::FacingCamera(centre_in_camera, tilt);
+  const auto snapshot = ts::MakeSnapshot({ts::MakePart(4, plane, 0, world_from_plane)}, {ts::Flat({0.5f, 0.5f, 0.5f})});
   ASSERT_TRUE(renderer_->DrawModel(snapshot, camera_, DrawOptions(), *target_).ok());
   auto depth = target_->ReadDepth();
   ASSERT_TRUE(depth.ok()) << depth.error().message();
@@ -158,10 +107,11 @@ TEST_F(SceneRendererTest, IdBuffersGivePartsAndFaces) {
   auto wall = std::make_shared<const model::TriangleMesh>(model::MakePlane(size, size));
   const Rigid3 world_from_left = camera_.world_from_camera * Rigid3::Translation(Eigen::Vector3d(-0.35, 0.1, 2.0));
   const Rigid3 world_from_right = camera_.world_from_camera * Rigid3::Translation(Eigen::Vector3d(0.35, -0.1, 2.2));
-  const Rigid3 world_from_wall = FacingCamera(Eigen::Vector3d(0.0, 0.0, 3.0), 0.2);
-  const auto snapshot = MakeSnapshot({MakePart(3, box, 0, world_from_left), MakePart(9, box, 0, world_from_right),
-                                      MakePart(5, wall, 0, world_from_wall)},
-                                     {Flat({0.5f, 0.5f, 0.5f})});
+  const Rigid3 world_from_wall = ts::FacingCamera(Eigen::Vector3d(0.0, 0.0, 3.0), 0.2);
+  const auto snapshot =
+      ts::MakeSnapshot({ts::MakePart(3, box, 0, world_from_left), ts::MakePart(9, box, 0, world_from_right),
+                        ts::MakePart(5, wall, 0, world_from_wall)},
+                       {ts::Flat({0.5f, 0.5f, 0.5f})});
   ASSERT_TRUE(renderer_->DrawModel(snapshot, camera_, DrawOptions(), *target_).ok());
   auto parts = target_->ReadPartIds();
   auto faces = target_->ReadFaceIds();
@@ -238,8 +188,9 @@ TEST_F(SceneRendererTest, ImageCentroidOfAQuadAgreesWithCameraModelProject) {
   double max_error = 0.0;
   for (const Eigen::Vector3d& centre : {Eigen::Vector3d(0.0123, -0.0371, 2.0), Eigen::Vector3d(-0.4031, 0.2577, 2.1),
                                         Eigen::Vector3d(0.3345, 0.1151, 1.9)}) {
-    const auto snapshot = MakeSnapshot({MakePart(1, quad, 0, FacingCamera(centre, 0.0))},
-                                       {Flat({1.0f, 1.0f, 1.0f}, 0, static_cast<float>(1.0 / size))}, {texture});
+    const auto snapshot =
+        ts::MakeSnapshot({ts::MakePart(1, quad, 0, ts::FacingCamera(centre, 0.0))},
+                         {ts::Flat({1.0f, 1.0f, 1.0f}, 0, static_cast<float>(1.0 / size))}, {texture});
     ASSERT_TRUE(renderer_->DrawModel(snapshot, camera_, options, *target_).ok());
     auto colour = target_->ReadColour();
     ASSERT_TRUE(colour.ok());
@@ -264,13 +215,13 @@ TEST_F(SceneRendererTest, ImageCentroidOfAQuadAgreesWithCameraModelProject) {
 TEST_F(SceneRendererTest, ShadingIsSrgbCorrect) {
   auto plane = std::make_shared<const model::TriangleMesh>(model::MakePlane(3.0, 3.0));
   // The plane's normal is the world's up: the hemisphere term is `sky`.
-  const Rigid3 world_from_plane = FacingCamera(Eigen::Vector3d(0.0, 0.0, 2.0));
+  const Rigid3 world_from_plane = ts::FacingCamera(Eigen::Vector3d(0.0, 0.0, 2.0));
   DrawOptions options;
   options.up_in_world = world_from_plane.RotateVector(Eigen::Vector3d::UnitZ());
   options.sky = 0.8f;
   options.ground = 0.1f;
   const Eigen::Vector3f albedo(0.5f, 0.2f, 0.05f);
-  const auto snapshot = MakeSnapshot({MakePart(1, plane, 0, world_from_plane)}, {Flat(albedo)});
+  const auto snapshot = ts::MakeSnapshot({ts::MakePart(1, plane, 0, world_from_plane)}, {ts::Flat(albedo)});
   for (const Shading shading : {Shading::kUnlit, Shading::kHemisphere}) {
     options.shading = shading;
     ASSERT_TRUE(renderer_->DrawModel(snapshot, camera_, options, *target_).ok());
@@ -293,12 +244,12 @@ TEST_F(SceneRendererTest, ShadingIsSrgbCorrect) {
 
 TEST_F(SceneRendererTest, BackFaceCullingKeepsFrontFaces) {
   auto plane = std::make_shared<const model::TriangleMesh>(model::MakePlane(3.0, 3.0));
-  const Rigid3 facing = FacingCamera(Eigen::Vector3d(0.0, 0.0, 2.0));
+  const Rigid3 facing = ts::FacingCamera(Eigen::Vector3d(0.0, 0.0, 2.0));
   const Rigid3 away = camera_.world_from_camera * Rigid3::Translation(Eigen::Vector3d(0.0, 0.0, 2.0));
   DrawOptions options;
   options.cull_back_faces = true;
   for (const auto& [pose, drawn] : {std::pair{facing, true}, std::pair{away, false}}) {
-    const auto snapshot = MakeSnapshot({MakePart(2, plane, 0, pose)}, {Flat({0.5f, 0.5f, 0.5f})});
+    const auto snapshot = ts::MakeSnapshot({ts::MakePart(2, plane, 0, pose)}, {ts::Flat({0.5f, 0.5f, 0.5f})});
     ASSERT_TRUE(renderer_->DrawModel(snapshot, camera_, options, *target_).ok());
     auto parts = target_->ReadPartIds();
     ASSERT_TRUE(parts.ok());
@@ -313,10 +264,10 @@ TEST_F(SceneRendererTest, GpuResourcesAreUploadedOnceAndReused) {
   texture.image = Image(8, 8, PixelFormat::kRgb8);
   texture.image.mat().setTo(cv::Scalar(200, 100, 50));
   std::vector<model::PosedPart> parts = {
-      MakePart(1, box, 0, camera_.world_from_camera * Rigid3::Translation(Eigen::Vector3d(-0.3, 0.0, 2.0))),
-      MakePart(2, box, 0, camera_.world_from_camera * Rigid3::Translation(Eigen::Vector3d(0.3, 0.0, 2.0))),
-      MakePart(3, plane, 1, FacingCamera(Eigen::Vector3d(0.0, 0.0, 3.0)))};
-  auto snapshot = MakeSnapshot(parts, {Flat({0.5f, 0.5f, 0.5f}), Flat({1.0f, 1.0f, 1.0f}, 0)}, {texture});
+      ts::MakePart(1, box, 0, camera_.world_from_camera * Rigid3::Translation(Eigen::Vector3d(-0.3, 0.0, 2.0))),
+      ts::MakePart(2, box, 0, camera_.world_from_camera * Rigid3::Translation(Eigen::Vector3d(0.3, 0.0, 2.0))),
+      ts::MakePart(3, plane, 1, ts::FacingCamera(Eigen::Vector3d(0.0, 0.0, 3.0)))};
+  auto snapshot = ts::MakeSnapshot(parts, {ts::Flat({0.5f, 0.5f, 0.5f}), ts::Flat({1.0f, 1.0f, 1.0f}, 0)}, {texture});
   ASSERT_TRUE(renderer_->DrawModel(snapshot, camera_, DrawOptions(), *target_).ok());
   const RendererStats first = renderer_->stats();
   EXPECT_EQ(first.resources.mesh_uploads, 2);  // the two boxes share one mesh
@@ -353,7 +304,7 @@ TEST_F(SceneRendererTest, DrawsAnImageOverTheWholeTarget) {
 }
 
 TEST_F(SceneRendererTest, RejectsACameraOfAnotherSize) {
-  const auto snapshot = MakeSnapshot({}, {});
+  const auto snapshot = ts::MakeSnapshot({}, {});
   RenderCamera camera = camera_;
   camera.model.width = 100;
   const Status status = renderer_->DrawModel(snapshot, camera, DrawOptions(), *target_);
