@@ -200,6 +200,60 @@ Result<model::SceneSnapshot> PredictiveDisplay::SnapshotAt(double time, bool mea
   return scene_->Snapshot(state);
 }
 
+namespace {
+// Grey levels below which a surface's model colour is too dark to calibrate against.
+constexpr double kMinModelGrey = 12.0;
+}  // namespace
+
+void PredictiveDisplay::CalibrateModelColours(const Image& prediction, const Image& real, const Mask& real_valid,
+                                              const Mask& textured, const Image& part_ids) {
+  // Per part, the sums of the real and the predicted colours over the pixels the prediction could not
+  // texture (it shows the model's colour there, times the gain so far).
+  std::map<int, std::pair<Eigen::Vector3d, Eigen::Vector3d>> sums;
+  std::map<int, int64_t> counts;
+  const cv::Mat p = prediction.mat(), r = real.mat(), ids = part_ids.mat();
+  for (int y = 0; y < ids.rows; ++y) {
+    const int32_t* id = ids.ptr<int32_t>(y);
+    const cv::Vec3b* pr = p.ptr<cv::Vec3b>(y);
+    const cv::Vec3b* re = r.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < ids.cols; ++x) {
+      if (id[x] == 0 || textured.IsValid(x, y) || !real_valid.IsValid(x, y)) continue;
+      auto [at, fresh] = sums.try_emplace(id[x], Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+      auto& [real_sum, predicted_sum] = at->second;
+      real_sum += Eigen::Vector3d(re[x][0], re[x][1], re[x][2]);
+      predicted_sum += Eigen::Vector3d(pr[x][0], pr[x][1], pr[x][2]);
+      ++counts[id[x]];
+    }
+  }
+  auto ratio = [](const Eigen::Vector3d& real_sum, const Eigen::Vector3d& predicted_sum) {
+    Eigen::Vector3f quotient;
+    for (int c = 0; c < 3; ++c) {
+      quotient[c] = static_cast<float>(std::clamp((real_sum[c] + 1.0) / (predicted_sum[c] + 1.0), 0.25, 4.0));
+    }
+    return quotient;
+  };
+  Eigen::Vector3d all_real = Eigen::Vector3d::Zero(), all_predicted = Eigen::Vector3d::Zero();
+  for (const auto& [part, pair] : sums) {
+    const auto n = static_cast<double>(counts[part]);
+    if (n < static_cast<double>(options_.monitor.min_pixels)) continue;
+    const auto known = fill_gain_.find(part);
+    const Eigen::Vector3f before = known != fill_gain_.end() ? known->second : default_fill_gain_;
+    // A ratio to a model colour near black says nothing (and what the image shows there may be an
+    // object the model does not hold).
+    if ((pair.second.cwiseQuotient(before.cast<double>()) / n).minCoeff() < kMinModelGrey) continue;
+    const Eigen::Vector3f gain = before.cwiseProduct(ratio(pair.first, pair.second)).cwiseMax(0.25f).cwiseMin(4.0f);
+    fill_gain_[part] = gain;
+    atlas_->SetFillGain(part, gain);
+    // For the parts never seen: the model's colours against the real ones over everything seen here.
+    all_real += pair.first;
+    all_predicted += pair.second.cwiseQuotient(before.cast<double>());
+  }
+  if (all_predicted.minCoeff() > 0.0) {
+    default_fill_gain_ = ratio(all_real, all_predicted);
+    atlas_->SetDefaultFillGain(default_fill_gain_);
+  }
+}
+
 Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
   if (image.image.format() != PixelFormat::kRgb8 || image.image.width() != image.camera.width ||
       image.image.height() != image.camera.height) {
@@ -224,9 +278,12 @@ Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
 
   ReceiveResult result;
   const bool predict_first = options_.monitor_enabled && !memory_.keyframes().empty();
+  // With the calibration, untextured pixels of the prediction show the model's colour (times its gain).
+  const bool calibrate =
+      predict_first && atlas_ && options_.texturing == Texturing::kAtlas && options_.calibrate_model_colours;
   if (predict_first) {
     render::ProjectiveOptions projective = options_.projective;
-    projective.fill_untextured_with_model = false;
+    projective.fill_untextured_with_model = calibrate;
     projective.draw.write_depth = true;
     projective.draw.write_ids = true;
     PRESIGHT_TRY(DrawWith(options_.texturing, at_capture, source_view, projective, *source_target_));
@@ -255,6 +312,7 @@ Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
     PRESIGHT_ASSIGN_OR_RETURN(const Image prediction, source_target_->ReadColour());
     PRESIGHT_ASSIGN_OR_RETURN(Mask valid, source_target_->ReadTexturedMask());
     PRESIGHT_ASSIGN_OR_RETURN(const BaselineImage real, DelayedVideo(image.image, image.camera, source_view.model));
+    if (calibrate) CalibrateModelColours(prediction, real.image, real.valid, valid, part_ids);
     cv::Mat both;
     cv::bitwise_and(valid.mat(), real.valid.mat(), both);
     Mask scored(both);

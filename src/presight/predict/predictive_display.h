@@ -27,6 +27,7 @@
 // A GL context must be current on the calling thread for every call, including the destructor.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -105,6 +106,11 @@ struct DisplayOptions {
   // When the monitor flags at least this fraction of the judged surfaces at once, the light changed:
   // every older keyframe is forgotten.
   double lighting_change_fraction = 0.5;
+  // Texture-space memory: calibrate the model's own colours against the real images. Where the
+  // prediction of an arriving image showed a surface no image had seen yet (the model's colour), the
+  // image shows what it really looks like; per part, the ratio of the two (and over all parts, for parts
+  // never seen) scales the model's colour of the texels still unseen (render::AtlasRenderer::SetFillGain).
+  bool calibrate_model_colours = true;
 
   Status Validate() const;
 };
@@ -165,6 +171,11 @@ class PredictiveDisplay {
   JointHistory measured_;
   TextureMemory memory_;
   AccuracyMonitor monitor_;
+  // The model's colours against the real images (calibrate_model_colours), per part and for the rest.
+  void CalibrateModelColours(const Image& prediction, const Image& real, const Mask& real_valid, const Mask& textured,
+                             const Image& part_ids);
+  std::map<int, Eigen::Vector3f> fill_gain_;
+  Eigen::Vector3f default_fill_gain_ = Eigen::Vector3f::Ones();
   std::unique_ptr<render::SceneRenderer> renderer_;
   std::unique_ptr<render::SceneRenderer> reprojection_renderer_;
   std::unique_ptr<render::AtlasRenderer> atlas_;

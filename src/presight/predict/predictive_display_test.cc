@@ -284,6 +284,69 @@ TEST_P(PredictiveDisplayTest, StereoGivesTwoEyesAndBadImagesAreRefused) {
   EXPECT_EQ((*display)->memory().keyframes().size(), 1u);  // nothing stored is lost
 }
 
+// The model's own colours are calibrated against the real images: the real wall is half as bright as the
+// model says; after an image shows part of it for the first time, the part never seen is drawn at about
+// the real brightness instead of the model's.
+TEST_P(PredictiveDisplayTest, UnseenTexelsTakeTheBrightnessTheImagesShowedOfTheirSurface) {
+  if (GetParam() != Texturing::kAtlas) GTEST_SKIP() << "the calibration is the texture-space memory's";
+  auto yawed = [](double degrees) {
+    render::RenderCamera camera = Camera();
+    camera.world_from_camera =
+        camera.world_from_camera *
+        Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(degrees * M_PI / 180.0, Eigen::Vector3d::UnitY())),
+               Eigen::Vector3d::Zero());
+    return camera;
+  };
+  auto darker = [&](double time, const render::RenderCamera& camera) {
+    model::SceneState state = scene_.InitialState();
+    auto snapshot = scene_.Snapshot(state);
+    EXPECT_TRUE(snapshot.ok());
+    render::DrawOptions unlit;
+    unlit.shading = render::Shading::kUnlit;
+    EXPECT_TRUE(truth_renderer_->DrawModel(*snapshot, camera, unlit, *target_).ok());
+    ReceivedImage image;
+    image.time = time;
+    image.image = *target_->ReadColour();
+    cv::Mat pixels = image.image.mat();
+    pixels *= 0.5;
+    image.camera = camera.model;
+    image.world_from_camera = camera.world_from_camera;
+    image.joints = ArmAway();
+    return std::make_pair(image, *target_->ReadPartIds());
+  };
+  double error[2] = {0.0, 0.0};
+  for (const bool calibrate : {false, true}) {
+    DisplayOptions options = Options();
+    options.projective.fill_untextured_with_model = true;
+    options.calibrate_model_colours = calibrate;
+    auto display = PredictiveDisplay::Create(scene_, options);
+    ASSERT_TRUE(display.ok()) << display.error().message();
+    ASSERT_TRUE((*display)->AddCommandedJoints(0.0, ArmAway()).ok());
+    ASSERT_TRUE((*display)->AddCommandedJoints(5.0, ArmAway()).ok());
+    ASSERT_TRUE((*display)->Receive(darker(0.5, yawed(25.0)).first).ok());
+    ASSERT_TRUE((*display)->Receive(darker(1.0, yawed(10.0)).first).ok());
+    // The other side of the wall, which no image saw.
+    const render::RenderCamera view = yawed(-35.0);
+    const auto [truth, truth_ids] = darker(2.0, view);
+    ASSERT_TRUE((*display)->Render(2.0, view, *target_).ok());
+    const Image colour = *target_->ReadColour();
+    const Mask textured = *target_->ReadTexturedMask();
+    double sum = 0.0;
+    int n = 0;
+    for (int y = 0; y < kHeight; ++y)
+      for (int x = 0; x < kWidth; ++x) {
+        if (truth_ids.mat().at<int32_t>(y, x) != 1 || textured.IsValid(x, y)) continue;
+        const cv::Vec3b a = colour.mat().at<cv::Vec3b>(y, x), b = truth.image.mat().at<cv::Vec3b>(y, x);
+        for (int c = 0; c < 3; ++c) sum += std::abs(static_cast<double>(a[c]) - b[c]);
+        n += 3;
+      }
+    ASSERT_GT(n, 3 * 300) << "the view must show wall that no image saw";
+    error[calibrate ? 1 : 0] = sum / n;
+  }
+  EXPECT_GT(error[0], 20.0);  // the model's colour is twice the real one
+  EXPECT_LT(error[1], 0.25 * error[0]) << error[0] << " grey levels without the calibration";
+}
+
 INSTANTIATE_TEST_SUITE_P(Texturings, PredictiveDisplayTest,
                          ::testing::Values(Texturing::kAtlas, Texturing::kProjective),
                          [](const ::testing::TestParamInfo<Texturing>& param_info) {

@@ -315,12 +315,13 @@ uniform int u_part_id;
 uniform int u_face_base;
 uniform vec4 u_constant;  // sRGB colour, 1 = use it (a part the atlas does not hold)
 uniform vec3 u_clear;
+uniform vec3 u_fill_gain;  // on the model's own colour of texels no image saw
 void main() {
   vec4 t = texture(u_atlas, v_uv);
   t.rgb *= v_relight;
   t = mix(t, vec4(u_constant.rgb, 0.0), u_constant.w);
 #if FILL_WITH_MODEL
-  o_colour = vec4(t.rgb, 1.0);
+  o_colour = vec4(clamp(t.rgb * mix(u_fill_gain, vec3(1.0), t.a), 0.0, 1.0), 1.0);
 #else
   o_colour = vec4(t.a > 0.0 ? t.rgb : u_clear, 1.0);
 #endif
@@ -979,6 +980,7 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   const int part_location = program.Uniform("u_part_id");
   const int face_location = program.Uniform("u_face_base");
   const int constant_location = program.Uniform("u_constant");
+  const int gain_location = program.Uniform("u_fill_gain");
 
   const Eigen::Matrix4d clip_from_camera = ClipFromCamera(camera.model, camera.near_plane, camera.far_plane);
   const Rigid3 camera_from_world = camera.world_from_camera.Inverse();
@@ -1015,6 +1017,9 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     glUniform1i(part_location, part.part_id);
     glUniform1i(face_location, draw.write_ids && part.part_id >= 1 ? (part.part_id << kFaceTriangleBits) : 0);
     SetRelighting(program, in_atlas ? part.part_id : -1, part.world_from_part);
+    const auto gain = fill_gain_.find(part.part_id);
+    const Eigen::Vector3f& fill_gain = gain != fill_gain_.end() ? gain->second : default_fill_gain_;
+    glUniform3f(gain_location, fill_gain.x(), fill_gain.y(), fill_gain.z());
     if (in_atlas) {
       glUniform4f(constant_location, 0.0f, 0.0f, 0.0f, 0.0f);
     } else {

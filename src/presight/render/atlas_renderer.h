@@ -138,6 +138,12 @@ class AtlasRenderer {
 
   const photometry::TextureAtlas& atlas() const { return atlas_; }
   AtlasStats stats() const;
+  // Texels of part `part_id` that no image saw (the model's own colour) are drawn times `gain` (per
+  // channel, on encoded values, with fill_untextured_with_model): an estimate of how the model's
+  // colours compare with the real images (PredictiveDisplay calibrates it). Parts without their own use
+  // the default, 1 until set.
+  void SetFillGain(int part_id, const Eigen::Vector3f& gain) { fill_gain_[part_id] = gain; }
+  void SetDefaultFillGain(const Eigen::Vector3f& gain) { default_fill_gain_ = gain; }
   // Draw culls, on the CPU, the parts outside the camera's view and the charts outside it of parts of
   // many triangles (on by default; off draws everything, for comparison: the image is the same).
   void set_draw_culling(bool on) { draw_culling_ = on; }
@@ -163,6 +169,8 @@ class AtlasRenderer {
   photometry::TextureAtlas atlas_;
   std::map<int, const model::TriangleMesh*> source_mesh_of_part_;  // the mesh each layout was built from
   bool draw_culling_ = true;
+  std::map<int, Eigen::Vector3f> fill_gain_;
+  Eigen::Vector3f default_fill_gain_ = Eigen::Vector3f::Ones();
   bool relight_ = false;
   double gamma_ = 2.2;
   photometry::IrradianceModel irradiance_;
