@@ -209,8 +209,12 @@ void PredictiveDisplay::CalibrateModelColours(const Image& prediction, const Ima
                                               const Mask& textured, const Image& part_ids) {
   // Per part, the sums of the real and the predicted colours over the pixels the prediction could not
   // texture (it shows the model's colour there, times the gain so far).
-  std::map<int, std::pair<Eigen::Vector3d, Eigen::Vector3d>> sums;
-  std::map<int, int64_t> counts;
+  struct Sums {
+    Eigen::Vector3d real = Eigen::Vector3d::Zero();
+    Eigen::Vector3d predicted = Eigen::Vector3d::Zero();
+    int64_t count = 0;
+  };
+  std::map<int, Sums> sums;
   const cv::Mat p = prediction.mat(), r = real.mat(), ids = part_ids.mat();
   for (int y = 0; y < ids.rows; ++y) {
     const int32_t* id = ids.ptr<int32_t>(y);
@@ -218,11 +222,10 @@ void PredictiveDisplay::CalibrateModelColours(const Image& prediction, const Ima
     const cv::Vec3b* re = r.ptr<cv::Vec3b>(y);
     for (int x = 0; x < ids.cols; ++x) {
       if (id[x] == 0 || textured.IsValid(x, y) || !real_valid.IsValid(x, y)) continue;
-      auto [at, fresh] = sums.try_emplace(id[x], Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
-      auto& [real_sum, predicted_sum] = at->second;
-      real_sum += Eigen::Vector3d(re[x][0], re[x][1], re[x][2]);
-      predicted_sum += Eigen::Vector3d(pr[x][0], pr[x][1], pr[x][2]);
-      ++counts[id[x]];
+      Sums& part = sums[id[x]];
+      part.real += Eigen::Vector3d(re[x][0], re[x][1], re[x][2]);
+      part.predicted += Eigen::Vector3d(pr[x][0], pr[x][1], pr[x][2]);
+      ++part.count;
     }
   }
   auto ratio = [](const Eigen::Vector3d& real_sum, const Eigen::Vector3d& predicted_sum) {
@@ -233,25 +236,20 @@ void PredictiveDisplay::CalibrateModelColours(const Image& prediction, const Ima
     return quotient;
   };
   Eigen::Vector3d all_real = Eigen::Vector3d::Zero(), all_predicted = Eigen::Vector3d::Zero();
-  for (const auto& [part, pair] : sums) {
-    const auto n = static_cast<double>(counts[part]);
-    if (n < static_cast<double>(options_.monitor.min_pixels)) continue;
-    const auto known = fill_gain_.find(part);
-    const Eigen::Vector3f before = known != fill_gain_.end() ? known->second : default_fill_gain_;
+  for (const auto& [part, s] : sums) {
+    if (s.count < options_.monitor.min_pixels) continue;
+    const Eigen::Vector3f before = atlas_->FillGain(part);
+    // The model's own colour there (without the gain it was drawn with).
+    const Eigen::Vector3d model = s.predicted.cwiseQuotient(before.cast<double>());
     // A ratio to a model colour near black says nothing (and what the image shows there may be an
     // object the model does not hold).
-    if ((pair.second.cwiseQuotient(before.cast<double>()) / n).minCoeff() < kMinModelGrey) continue;
-    const Eigen::Vector3f gain = before.cwiseProduct(ratio(pair.first, pair.second)).cwiseMax(0.25f).cwiseMin(4.0f);
-    fill_gain_[part] = gain;
-    atlas_->SetFillGain(part, gain);
+    if ((model / static_cast<double>(s.count)).minCoeff() < kMinModelGrey) continue;
+    atlas_->SetFillGain(part, before.cwiseProduct(ratio(s.real, s.predicted)).cwiseMax(0.25f).cwiseMin(4.0f));
     // For the parts never seen: the model's colours against the real ones over everything seen here.
-    all_real += pair.first;
-    all_predicted += pair.second.cwiseQuotient(before.cast<double>());
+    all_real += s.real;
+    all_predicted += model;
   }
-  if (all_predicted.minCoeff() > 0.0) {
-    default_fill_gain_ = ratio(all_real, all_predicted);
-    atlas_->SetDefaultFillGain(default_fill_gain_);
-  }
+  if (all_predicted.minCoeff() > 0.0) atlas_->SetDefaultFillGain(ratio(all_real, all_predicted));
 }
 
 Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {

@@ -171,11 +171,10 @@ class PredictiveDisplay {
   JointHistory measured_;
   TextureMemory memory_;
   AccuracyMonitor monitor_;
-  // The model's colours against the real images (calibrate_model_colours), per part and for the rest.
+  // The model's colours against the real images (calibrate_model_colours), per part and for the rest;
+  // the gains live in the atlas renderer, which draws with them.
   void CalibrateModelColours(const Image& prediction, const Image& real, const Mask& real_valid, const Mask& textured,
                              const Image& part_ids);
-  std::map<int, Eigen::Vector3f> fill_gain_;
-  Eigen::Vector3f default_fill_gain_ = Eigen::Vector3f::Ones();
   std::unique_ptr<render::SceneRenderer> renderer_;
   std::unique_ptr<render::SceneRenderer> reprojection_renderer_;
   std::unique_ptr<render::AtlasRenderer> atlas_;

@@ -1017,8 +1017,7 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     glUniform1i(part_location, part.part_id);
     glUniform1i(face_location, draw.write_ids && part.part_id >= 1 ? (part.part_id << kFaceTriangleBits) : 0);
     SetRelighting(program, in_atlas ? part.part_id : -1, part.world_from_part);
-    const auto gain = fill_gain_.find(part.part_id);
-    const Eigen::Vector3f& fill_gain = gain != fill_gain_.end() ? gain->second : default_fill_gain_;
+    const Eigen::Vector3f& fill_gain = FillGain(part.part_id);
     glUniform3f(gain_location, fill_gain.x(), fill_gain.y(), fill_gain.z());
     if (in_atlas) {
       glUniform4f(constant_location, 0.0f, 0.0f, 0.0f, 0.0f);

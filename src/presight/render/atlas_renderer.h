@@ -144,6 +144,11 @@ class AtlasRenderer {
   // the default, 1 until set.
   void SetFillGain(int part_id, const Eigen::Vector3f& gain) { fill_gain_[part_id] = gain; }
   void SetDefaultFillGain(const Eigen::Vector3f& gain) { default_fill_gain_ = gain; }
+  // The gain Draw applies to part `part_id`'s unseen texels (its own, or the default).
+  const Eigen::Vector3f& FillGain(int part_id) const {
+    const auto gain = fill_gain_.find(part_id);
+    return gain != fill_gain_.end() ? gain->second : default_fill_gain_;
+  }
   // Draw culls, on the CPU, the parts outside the camera's view and the charts outside it of parts of
   // many triangles (on by default; off draws everything, for comparison: the image is the same).
   void set_draw_culling(bool on) { draw_culling_ = on; }
