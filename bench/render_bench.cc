@@ -29,6 +29,7 @@
 #include "presight/model/mesh.h"
 #include "presight/model/workcell.h"
 #include "presight/photometry/texture_atlas.h"
+#include "presight/predict/predictive_display.h"
 #include "presight/render/atlas_renderer.h"
 #include "presight/render/egl_context.h"
 #include "presight/render/scene_renderer.h"
@@ -421,13 +422,67 @@ int main(int argc, char** argv) {
   // shader, no weight or depth read back).
   render::DrawOptions atlas_colour_only = atlas_display;
   atlas_colour_only.write_depth = false;
+  atlas_colour_only.cull_back_faces = false;  // as the display draws: only closed meshes' back faces culled
   const Timing atlas_screen =
       TimeFrames(frames, [&] { failed |= !atlas.Draw(now, display, atlas_colour_only, true, target).ok(); });
+  const Image culled_image = *target.ReadColour();
   atlas.set_draw_culling(false);
   const Timing atlas_unculled =
-      TimeFrames(frames, [&] { failed |= !atlas.Draw(now, display, atlas_display, true, target).ok(); });
+      TimeFrames(frames, [&] { failed |= !atlas.Draw(now, display, atlas_colour_only, true, target).ok(); });
+  const double culling_changed =
+      static_cast<double>(cv::countNonZero(cv::Mat(culled_image.mat() != target.ReadColour()->mat()).reshape(1))) /
+      (3.0 * width * height);
   atlas.set_draw_culling(true);
+  // The same frame after the other work of a one-process session between two frames (the simulator's
+  // renders and image coding): modelled as 128 MB of memory traffic, which leaves the caches cold.
+  std::vector<uint8_t> other_work(size_t{128} << 20);
+  double other_ms = 0.0;
+  const Timing atlas_cold = TimeFrames(frames, [&] {
+    const auto start = std::chrono::steady_clock::now();
+    std::fill(other_work.begin(), other_work.end(), static_cast<uint8_t>(other_work[12345] + 1));
+    other_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    failed |= !atlas.Draw(now, display, atlas_colour_only, true, target).ok();
+  });
   relit_or->reset();
+
+  // The session's display (predict::PredictiveDisplay as presight demo creates it: its own atlas layout,
+  // one texel per source pixel per chart, relighting, its draw options) from the same view before any
+  // image, and with the display's draw options changed one at a time.
+  struct SessionRow {
+    std::string name;
+    Timing timing;
+    int charts = 0;
+  };
+  std::vector<SessionRow> session_rows;
+  if (workcell.ok()) {
+    auto session_row = [&](const std::string& name, const presight::predict::DisplayOptions& display_options) {
+      auto shown = presight::predict::PredictiveDisplay::Create(*workcell, display_options);
+      if (!shown.ok()) {
+        std::fprintf(stderr, "render_bench: %s\n", shown.error().message().c_str());
+        failed = true;
+        return;
+      }
+      const Timing t = TimeFrames(frames, [&] { failed |= !(*shown)->Render(0.0, display, target).ok(); });
+      session_rows.push_back({name, t, (*shown)->atlas() != nullptr ? (*shown)->atlas()->stats().charts_drawn : 0});
+    };
+    presight::predict::DisplayOptions session;
+    session_row("session display (as presight demo)", session);
+    presight::predict::DisplayOptions no_ids = session;
+    no_ids.projective.draw.write_ids = false;
+    session_row("session display, no ids", no_ids);
+    presight::predict::DisplayOptions culled = no_ids;
+    culled.projective.draw.cull_back_faces = true;
+    session_row("session display, no ids, back faces culled", culled);
+    presight::predict::DisplayOptions colour = culled;
+    colour.projective.draw.write_depth = false;
+    session_row("session display, colour only, culled", colour);
+    presight::predict::DisplayOptions unlit = colour;
+    unlit.atlas.relight_moved_parts = false;
+    session_row("session display, colour only, culled, no relighting", unlit);
+    presight::predict::DisplayOptions coarse = unlit;
+    coarse.atlas.texels_per_pixel = 0.25;
+    session_row("the same, 4x coarser texels", coarse);
+  }
 
   render::DrawOptions model_options;
   const Timing model_view =
@@ -454,10 +509,17 @@ int main(int argc, char** argv) {
   row("atlas, display (colour + depth + weight)", atlas_colour);
   row("atlas, display, moved parts relit", atlas_relit);
   row("atlas, display (again, after the relit one)", atlas_colour_again);
-  row("atlas, display, no culling on the CPU", atlas_unculled);
   row("atlas, colour only (an operator's screen)", atlas_screen);
+  row("atlas, colour only, nothing culled", atlas_unculled);
+  row("atlas, colour only, cold caches (incl. 128 MB fill)", atlas_cold);
   row("model view (hemisphere, textures)", model_view);
   row("full-screen textured quad", quad);
+  for (const SessionRow& r : session_rows) {
+    row(r.name.c_str(), r.timing);
+    std::printf("    (%d charts drawn)\n", r.charts);
+  }
+  std::printf("the 128 MB fill alone: %.2f ms per frame; culling changed %.4f %% of the colour values\n",
+              other_ms / (frames + 10), 100.0 * culling_changed);
   std::printf("pixels textured from the source: %.1f %%\n", 100.0 * textured_fraction);
   std::printf("ratio projective / quad (p50): %.2f (display: %.2f)\n", projective.p50 / quad.p50,
               projective_colour.p50 / quad.p50);

@@ -5,10 +5,14 @@
 #include <assimp/Importer.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <string>
 #include <system_error>
+#include <utility>
+#include <vector>
 
 #include "presight/util/text.h"
 
@@ -82,6 +86,42 @@ Status TriangleMesh::Validate() const {
     }
   }
   return OkStatus();
+}
+
+bool TriangleMesh::IsClosed() const {
+  if (triangles.empty()) return false;
+  // Welds positions that agree to a micrometre (a seam's cos(2 pi) and sin(2 pi) are not exactly 1 and
+  // 0): the first vertex of each. A pair split by the rounding only makes the mesh count as open.
+  using Key = std::array<int64_t, 3>;
+  std::vector<std::pair<Key, int>> keyed(positions.size());
+  for (int i = 0; i < vertex_count(); ++i) {
+    for (int k = 0; k < 3; ++k) keyed[i].first[k] = std::llround(static_cast<double>(positions[i][k]) * 1e6);
+    keyed[i].second = i;
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<int> weld(positions.size());
+  for (std::size_t k = 0; k < keyed.size(); ++k) {
+    const bool same = k > 0 && keyed[k].first == keyed[k - 1].first;
+    weld[keyed[k].second] = same ? weld[keyed[k - 1].second] : keyed[k].second;
+  }
+  // Each directed edge once, and its reverse once.
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(3 * triangles.size());
+  for (const Eigen::Vector3i& t : triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = weld[t[k]], b = weld[t[(k + 1) % 3]];
+      if (a == b) return false;  // a degenerate triangle
+      edges.emplace_back(a, b);
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  for (std::size_t k = 0; k < edges.size(); ++k) {
+    if (k + 1 < edges.size() && edges[k + 1] == edges[k]) return false;  // two triangles the same way
+    if (!std::binary_search(edges.begin(), edges.end(), std::make_pair(edges[k].second, edges[k].first))) {
+      return false;
+    }
+  }
+  return true;
 }
 
 double TriangleMesh::Area() const {

@@ -40,6 +40,13 @@ struct TriangleMesh {
 
   // Appends `other`, whose positions are in another frame, moved by this_from_other.
   void Append(const TriangleMesh& other, const Rigid3& this_from_other = Rigid3());
+
+  // Whether the surface is closed and consistently wound: with vertices at equal positions taken as
+  // one, every edge bounds exactly two triangles, which run along it in opposite directions. Seen from
+  // outside, a back face of such a mesh is always hidden behind one of its front faces, so a
+  // rasterizer may skip back faces without changing the image. A mesh with a hole, a single sheet
+  // (plane) or a flipped triangle is not closed. O(triangles log triangles).
+  bool IsClosed() const;
 };
 
 // Primitives, centred on the origin of their frame unless said otherwise.

@@ -210,6 +210,26 @@ TEST(MeshTest, AppendMovesTheOtherMesh) {
   EXPECT_NEAR(Integrate(mesh).volume, 1.0 + 2.0, 1e-5);
 }
 
+TEST(MeshTest, ClosedMeshesAreTold) {
+  // Closed: with their vertices split at creases (flat normals, caps apart from the side) and unions.
+  EXPECT_TRUE(MakeBox(Eigen::Vector3d(1, 2, 3)).IsClosed());
+  EXPECT_TRUE(MakeCylinder(0.1, 0.5, 16, true).IsClosed());
+  EXPECT_TRUE(MakeSphere(0.3, 12).IsClosed());
+  TriangleMesh two = MakeBox(Eigen::Vector3d(1, 1, 1));
+  two.Append(MakeBox(Eigen::Vector3d(1, 1, 1)), Rigid3::Translation(Eigen::Vector3d(0.5, 0.0, 0.0)));
+  EXPECT_TRUE(two.IsClosed());
+  // Not closed: a sheet, a tube without caps, a box with a hole, a flipped triangle, nothing.
+  EXPECT_FALSE(MakePlane(1.0, 1.0, 2, 2).IsClosed());
+  EXPECT_FALSE(MakeCylinder(0.1, 0.5, 16, false).IsClosed());
+  TriangleMesh holed = MakeBox(Eigen::Vector3d(1, 1, 1));
+  holed.triangles.pop_back();
+  EXPECT_FALSE(holed.IsClosed());
+  TriangleMesh flipped = MakeBox(Eigen::Vector3d(1, 1, 1));
+  std::swap(flipped.triangles[3][0], flipped.triangles[3][1]);
+  EXPECT_FALSE(flipped.IsClosed());
+  EXPECT_FALSE(TriangleMesh().IsClosed());
+}
+
 TEST(MeshTest, LoadObjAndStl) {
   const std::string dir = testing::TempDir();
   const std::string obj = dir + "/tetra.obj";

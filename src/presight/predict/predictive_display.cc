@@ -286,7 +286,10 @@ Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
     projective.draw.write_ids = true;
     PRESIGHT_TRY(DrawWith(options_.texturing, at_capture, source_view, projective, *source_target_));
   } else {
-    PRESIGHT_TRY(renderer_->DrawModel(at_capture, source_view, options_.projective.draw, *source_target_));
+    render::DrawOptions draw = options_.projective.draw;
+    draw.write_depth = true;
+    draw.write_ids = true;
+    PRESIGHT_TRY(renderer_->DrawModel(at_capture, source_view, draw, *source_target_));
   }
   PRESIGHT_ASSIGN_OR_RETURN(const Image part_ids, source_target_->ReadPartIds());
 

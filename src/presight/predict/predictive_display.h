@@ -91,6 +91,14 @@ struct AtlasMemoryOptions {
   Status Validate() const;
 };
 
+// The default options of the display's frames: colour only.
+inline render::ProjectiveOptions ScreenProjectiveOptions() {
+  render::ProjectiveOptions options;
+  options.draw.write_depth = false;
+  options.draw.write_ids = false;
+  return options;
+}
+
 struct DisplayOptions {
   // The texture-space memory is the default: in the closed-loop harness it scores above the projective
   // keyframes (PSNR and SSIM) at a cheaper frame (docs/benchmarks.md).
@@ -99,7 +107,11 @@ struct DisplayOptions {
   // it, only the chosen one is built.
   bool keep_both_memories = false;
   AtlasMemoryOptions atlas;
-  render::ProjectiveOptions projective;
+  // The frames drawn by Render and RenderStereo (and D2) write colour only, what a screen shows: the
+  // target's colour alpha still tells the textured pixels (render::RenderTarget::ReadTexturedMask).
+  // Depth, weight and ids on request (draw.write_depth, draw.write_ids); the monitor's prediction of an
+  // arriving image writes them all whatever these say.
+  render::ProjectiveOptions projective = ScreenProjectiveOptions();
   TextureMemoryOptions memory;
   AccuracyMonitorOptions monitor;
   bool monitor_enabled = true;

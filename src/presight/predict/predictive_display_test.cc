@@ -135,6 +135,7 @@ class PredictiveDisplayTest : public ::testing::TestWithParam<Texturing> {
     options.texturing = GetParam();
     options.projective.draw.shading = render::Shading::kUnlit;
     options.projective.fill_untextured_with_model = false;
+    options.projective.draw.write_ids = true;  // the tests look at the parts drawn
     return options;
   }
 

@@ -320,10 +320,12 @@ void main() {
   vec4 t = texture(u_atlas, v_uv);
   t.rgb *= v_relight;
   t = mix(t, vec4(u_constant.rgb, 0.0), u_constant.w);
+  // Alpha: 1 where an image textured the pixel (RenderTarget::ReadTexturedMask), as the weight.
+  float textured = t.a > 0.0 ? 1.0 : 0.0;
 #if FILL_WITH_MODEL
-  o_colour = vec4(clamp(t.rgb * mix(u_fill_gain, vec3(1.0), t.a), 0.0, 1.0), 1.0);
+  o_colour = vec4(clamp(t.rgb * mix(u_fill_gain, vec3(1.0), t.a), 0.0, 1.0), textured);
 #else
-  o_colour = vec4(t.a > 0.0 ? t.rgb : u_clear, 1.0);
+  o_colour = vec4(t.a > 0.0 ? t.rgb : u_clear, textured);
 #endif
   o_surface = vec2(v_z, t.a);
   o_ids = ivec2(u_part_id, u_face_base == 0 ? 0 : (u_face_base | gl_PrimitiveID));
@@ -528,6 +530,7 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
       const photometry::AtlasPartLayout* layout = r->atlas_.Find(part.part_id);
       if (layout == nullptr || part.mesh == nullptr) continue;
       r->source_mesh_of_part_[part.part_id] = part.mesh.get();
+      if (part.mesh->IsClosed()) r->closed_parts_.insert(part.part_id);
       model::TriangleMesh mesh;
       mesh.triangles = layout->mesh->triangles;
       mesh.normals = layout->mesh->normals;
@@ -967,9 +970,10 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
   glDisable(GL_BLEND);
   glFrontFace(GL_CW);
-  if (draw.cull_back_faces) {
+  glCullFace(GL_BACK);
+  bool culling = draw.cull_back_faces;
+  if (culling) {
     glEnable(GL_CULL_FACE);
-    glCullFace(GL_BACK);
   } else {
     glDisable(GL_CULL_FACE);
   }
@@ -1028,6 +1032,16 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
       }
       glUniform4f(constant_location, LinearToSrgb(albedo.x()), LinearToSrgb(albedo.y()), LinearToSrgb(albedo.z()),
                   1.0f);
+    }
+    // The back faces of a closed mesh are hidden behind its front faces: never drawn.
+    const bool cull = draw.cull_back_faces || (draw_culling_ && in_atlas && closed_parts_.count(part.part_id) != 0);
+    if (cull != culling) {
+      if (cull) {
+        glEnable(GL_CULL_FACE);
+      } else {
+        glDisable(GL_CULL_FACE);
+      }
+      culling = cull;
     }
     const MeshBuffers& buffers = cache_.Mesh(in_atlas ? layout->mesh : part.mesh);
     glBindVertexArray(buffers.vertex_array);

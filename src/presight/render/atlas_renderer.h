@@ -46,6 +46,7 @@
 #include <array>
 #include <map>
 #include <memory>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -150,7 +151,8 @@ class AtlasRenderer {
     return gain != fill_gain_.end() ? gain->second : default_fill_gain_;
   }
   // Draw culls, on the CPU, the parts outside the camera's view and the charts outside it of parts of
-  // many triangles (on by default; off draws everything, for comparison: the image is the same).
+  // many triangles, and in the rasterizer the back faces of parts whose mesh is closed (hidden behind
+  // its front faces); on by default; off draws everything, for comparison: the image is the same.
   void set_draw_culling(bool on) { draw_culling_ = on; }
 
  private:
@@ -173,6 +175,7 @@ class AtlasRenderer {
 
   photometry::TextureAtlas atlas_;
   std::map<int, const model::TriangleMesh*> source_mesh_of_part_;  // the mesh each layout was built from
+  std::set<int> closed_parts_;  // parts whose mesh is closed (TriangleMesh::IsClosed): back faces culled
   bool draw_culling_ = true;
   std::map<int, Eigen::Vector3f> fill_gain_;
   Eigen::Vector3f default_fill_gain_ = Eigen::Vector3f::Ones();

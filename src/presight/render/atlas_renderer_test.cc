@@ -228,6 +228,35 @@ TEST_F(AtlasRendererTest, ASurfaceHiddenAtCaptureReceivesNothingFromItsOccluder)
   }
 }
 
+// A colour-only draw (what an operator's screen needs) still tells which pixels an image textured:
+// the colour's alpha, the same pixels as the weight of a draw that writes it, and the same colour.
+TEST_F(AtlasRendererTest, AColourOnlyDrawStillTellsTheTexturedPixels) {
+  const model::SceneSnapshot with_box = Scene(true);
+  const model::SceneSnapshot without_box = Scene(false);
+  const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+  auto atlas = AtlasRenderer::Create(Layout(with_box, 0.01), with_box);
+  ASSERT_TRUE(atlas.ok()) << atlas.error().message();
+  ASSERT_TRUE((*atlas)->Bake(Source(Photograph(with_box, camera).first, camera), with_box, {}).ok());
+  for (const bool fill : {false, true}) {
+    SCOPED_TRACE(fill ? "untextured pixels filled from the model" : "untextured pixels cleared");
+    DrawOptions full;
+    full.shading = Shading::kUnlit;
+    ASSERT_TRUE((*atlas)->Draw(without_box, camera, full, fill, *target_).ok());
+    const Image colour = *target_->ReadColour();
+    const Mask weighted(cv::Mat(target_->ReadTextureWeight()->mat() > 0.0f));
+    DrawOptions colour_only = full;
+    colour_only.write_depth = false;
+    colour_only.write_ids = false;
+    ASSERT_TRUE((*atlas)->Draw(without_box, camera, colour_only, fill, *target_).ok());
+    const Mask textured = *target_->ReadTexturedMask();
+    // Some pixels are textured (the wall around the box), some not (the wall the box hid).
+    EXPECT_GT(textured.CountValid(), kWidth * kHeight / 4);
+    EXPECT_LT(textured.CountValid(), kWidth * kHeight - 300);
+    EXPECT_EQ(cv::countNonZero(textured.mat() != weighted.mat()), 0);
+    EXPECT_EQ(cv::norm(target_->ReadColour()->mat(), colour.mat(), cv::NORM_INF), 0.0);
+  }
+}
+
 // The spline lookup blurs less: an image of fine detail (noise a little smoothed) baked at one texel
 // per source pixel and drawn from the source camera comes back closer to itself than through the
 // bilinear lookup, on the same texels.
@@ -415,6 +444,8 @@ TEST_F(AtlasRendererTest, CullingInTheDrawDoesNotChangeTheImage) {
   ASSERT_TRUE(layout.ok()) << layout.error().message();
   auto atlas = AtlasRenderer::Create(*layout, scene);
   ASSERT_TRUE(atlas.ok());
+  // The box is closed: its back faces are culled in the rasterizer.
+  for (const model::PosedPart& part : scene.parts) EXPECT_EQ(part.mesh->IsClosed(), part.part_id == kBoxId);
   const RenderCamera source = CameraAt({0.0, 0.0, 0.0});
   ASSERT_TRUE((*atlas)->Bake(Source(Photograph(scene, source).first, source), scene, {}).ok());
   // Views that see the wall's corner, part of it, and the box from close by with the wall mostly out of view.

@@ -245,6 +245,15 @@ TEST_F(ProjectiveTextureTest, SurfaceHiddenAtCaptureGetsNoTextureFromItsOccluder
     }
   }
   EXPECT_EQ(red, 0);
+  // A colour-only draw tells the same textured pixels (the colour's alpha) and draws the same colour.
+  ProjectiveOptions colour_only = options;
+  colour_only.draw.write_depth = false;
+  colour_only.draw.write_ids = false;
+  ASSERT_TRUE(renderer_->DrawProjective(now, camera_, colour_only, *target_).ok());
+  const Mask textured = *target_->ReadTexturedMask();
+  EXPECT_EQ(cv::countNonZero(textured.mat() != (weight.mat() > 0.0f)), 0);
+  EXPECT_GT(textured.CountValid(), 0);
+  EXPECT_EQ(cv::norm(target_->ReadColour()->mat(), colour.mat(), cv::NORM_INF), 0.0);
 }
 
 TEST_F(ProjectiveTextureTest, TextureFollowsAPartThatMoved) {

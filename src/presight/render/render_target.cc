@@ -77,7 +77,7 @@ void RenderTarget::BindAndClear(const Eigen::Vector3f& clear_srgb, bool surface,
   glDisable(GL_SCISSOR_TEST);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glDepthMask(GL_TRUE);
-  const GLfloat colour[4] = {clear_srgb.x(), clear_srgb.y(), clear_srgb.z(), 1.0f};
+  const GLfloat colour[4] = {clear_srgb.x(), clear_srgb.y(), clear_srgb.z(), 0.0f};
   glClearNamedFramebufferfv(framebuffer_, GL_COLOR, 0, colour);
   if (surface) {
     const GLfloat far[4] = {std::numeric_limits<float>::infinity(), 0.0f, 0.0f, 0.0f};
@@ -134,9 +134,20 @@ Result<Image> RenderTarget::ReadTextureWeight() const {
 }
 
 Result<Mask> RenderTarget::ReadTexturedMask() const {
-  PRESIGHT_ASSIGN_OR_RETURN(const Image weight, ReadTextureWeight());
-  cv::Mat mask = weight.mat() > 0.0f;
-  return Mask(mask);
+  cv::Mat rgba(height_, width_, CV_8UC4);
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_);
+  glNamedFramebufferReadBuffer(framebuffer_, GL_COLOR_ATTACHMENT0);
+  glPixelStorei(GL_PACK_ALIGNMENT, 4);
+  glPixelStorei(GL_PACK_ROW_LENGTH, 0);
+  glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+  const GLenum error = glGetError();
+  if (error != GL_NO_ERROR) {
+    return Error(ErrorCode::kInternal,
+                 "reading the textured mask of the render target: GL error " + std::to_string(error));
+  }
+  cv::Mat alpha;
+  cv::extractChannel(rgba, alpha, 3);
+  return Mask(cv::Mat(alpha > 127));
 }
 
 Result<Image> RenderTarget::ReadPartIds() const {

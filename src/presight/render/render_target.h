@@ -2,7 +2,10 @@
 // read-back of what it holds into images.
 //
 // Attachments (all width x height, rows stored top image row first, see render_camera.h):
-//   0  colour   GL_RGBA8   sRGB-encoded colour (the shaders encode; no GL sRGB conversion is involved)
+//   0  colour   GL_RGBA8   RGB: sRGB-encoded colour (the shaders encode; no GL sRGB conversion is
+//                          involved); A: 1 where an image textured the pixel (projective and atlas
+//                          draws, DrawImage), 0 elsewhere (cleared, or the model's own colour), so
+//                          that a colour-only draw still tells which pixels are textured
 //   1  surface  GL_RG32F   R: z of the surface in the camera frame [m], +infinity where nothing was
 //                          drawn; G: the projective-texture weight (0 where no source image textured
 //                          the pixel, see scene_renderer.h)
@@ -70,7 +73,7 @@ class RenderTarget {
 
   // Binds the framebuffer with the viewport over the whole target, selects which attachments the next
   // draws write (colour always; `surface` and `ids` on request) and clears them: colour to
-  // `clear_srgb` (0..1, sRGB-encoded, alpha 1), depth to the far plane, z to +infinity, weight and
+  // `clear_srgb` (0..1, sRGB-encoded, alpha 0), depth to the far plane, z to +infinity, weight and
   // ids to 0.
   void BindAndClear(const Eigen::Vector3f& clear_srgb, bool surface, bool ids);
 
@@ -80,8 +83,10 @@ class RenderTarget {
   Result<Image> ReadColour() const;
   // Camera-frame z [m] as kFloat32; +infinity where nothing was drawn.
   Result<Image> ReadDepth() const;
-  // Projective texture weight as kFloat32 (0 = untextured), and the mask of pixels with weight > 0.
+  // Projective texture weight as kFloat32 (0 = untextured).
   Result<Image> ReadTextureWeight() const;
+  // The pixels an image textured (colour alpha 1): those of weight > 0 after a draw that wrote the
+  // weight, and current after a colour-only draw too.
   Result<Mask> ReadTexturedMask() const;
   // Part ids as kLabel32 (0 = nothing).
   Result<Image> ReadPartIds() const;

@@ -132,13 +132,14 @@ void main() {
     }
   }
   // Source images hold sRGB-encoded values; they are blended as stored.
+  // Alpha: 1 where a source textured the pixel (RenderTarget::ReadTexturedMask).
 #if FILL_WITH_MODEL
-  o_colour = vec4(weight > 0.0 ? sum / weight : EncodeSrgb(ModelColour()), 1.0);
+  o_colour = weight > 0.0 ? vec4(sum / weight, 1.0) : vec4(EncodeSrgb(ModelColour()), 0.0);
 #else
-  o_colour = vec4(weight > 0.0 ? sum / weight : u_fill_srgb, 1.0);
+  o_colour = weight > 0.0 ? vec4(sum / weight, 1.0) : vec4(u_fill_srgb, 0.0);
 #endif
 #else
-  o_colour = vec4(EncodeSrgb(ModelColour()), 1.0);
+  o_colour = vec4(EncodeSrgb(ModelColour()), 0.0);
 #endif
   o_surface = vec2(v_z, weight);
   o_ids = ivec2(u_part_id, u_face_base == 0 ? 0 : (u_face_base | gl_PrimitiveID));
