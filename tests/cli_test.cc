@@ -61,6 +61,18 @@ TEST(Cli, MalformedConfigurationNamesFileLineAndKey) {
   EXPECT_EQ(r.err.find("Aborted"), std::string::npos) << r.err;
 }
 
+TEST(Cli, RightImagesFasterThanTheLeftAreRefused) {
+  const std::string dir = TempDir();
+  const std::string path = dir + "/demo.yaml";
+  {
+    std::ofstream out(path);
+    out << "duration: 2\nimage_rate: 10\nright_image_rate: 20\n";
+  }
+  const CommandOutput r = RunPresight("demo --config " + path + " --out " + dir + "/out");
+  EXPECT_EQ(r.exit_status, 1);
+  EXPECT_NE(r.err.find("right_image_rate = 20 must be in [0, image_rate] Hz"), std::string::npos) << r.err;
+}
+
 TEST(Cli, MisspeltConfigurationKeyIsNamed) {
   const std::string dir = TempDir();
   const std::string path = dir + "/demo.yaml";

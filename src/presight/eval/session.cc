@@ -46,6 +46,8 @@ double UntexturedFraction(const Mask& valid) {
 }
 
 struct SiteImage {
+  const model::CameraSpec* spec = nullptr;  // the camera that took it
+  bool right = false;                       // the right camera's (fills the memory; never the baselines')
   double time = 0.0;
   std::vector<uint8_t> jpeg;
   Rigid3 world_from_camera;
@@ -59,7 +61,8 @@ struct Operator {
   std::unique_ptr<predict::PredictiveDisplay> display;
   std::unique_ptr<transport::DelayLine<int>> link;
   std::vector<std::pair<double, int>> pending;  // (usable from t_p, site image index)
-  int newest = -1;
+  int newest = -1;                              // the newest left image received (the baselines show it)
+  double newest_right = -1.0;                   // [s] t_r of the newest right image received
   RoundTripResult result;
   std::vector<double> frame_ms;
 };
@@ -105,6 +108,10 @@ Status SessionConfig::Validate() const {
   if (jpeg_quality < 1 || jpeg_quality > 100) {
     return Error(ErrorCode::kInvalidArgument, StringPrintf("session: jpeg_quality %d must be in 1..100", jpeg_quality));
   }
+  if (!std::isfinite(right_image_rate) || right_image_rate < 0.0 || right_image_rate > image_rate) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "session: right_image_rate = " + FormatShortest(right_image_rate) + " must be in [0, image_rate] Hz");
+  }
   if (!std::isfinite(survey) || survey < 0.0 || survey > 60.0) {
     return Error(ErrorCode::kInvalidArgument, "session: survey = " + FormatShortest(survey) + " must be in [0, 60] s");
   }
@@ -136,6 +143,10 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
   PRESIGHT_ASSIGN_OR_RETURN(SensorHead head, FindSensorHead(truth_scene, "session"));
   head.survey = config.survey;
   const model::CameraSpec* left = head.left;
+  const model::CameraSpec* right = nullptr;
+  for (const model::CameraSpec& c : truth_scene.cameras) {
+    if (c.name == "right" && &c != left) right = &c;
+  }
 
   // Site: the robot first, then the world over time.
   const double max_round_trip = *std::max_element(config.round_trips.begin(), config.round_trips.end());
@@ -215,6 +226,7 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
 
   std::vector<SiteImage> images;
   int next_image = 0;
+  int next_right = 0;             // the next right camera image
   std::size_t next_replayed = 0;  // replay: the next recorded image not yet usable
   const int frame_count = std::max(1, static_cast<int>(std::floor(config.duration * config.eval_rate + 1e-9)) + 1);
   std::vector<int> sample_indices;
@@ -231,6 +243,7 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
            replay->images[next_replayed].usable_from <= t_p + 1e-9) {
       const ReplayImage& recorded = replay->images[next_replayed++];
       SiteImage image;
+      image.spec = left;
       image.time = recorded.time;
       image.jpeg = recorded.jpeg;
       image.world_from_camera = recorded.world_from_camera;
@@ -246,19 +259,28 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       PRESIGHT_ASSIGN_OR_RETURN(model::SceneSnapshot snapshot, truth_scene.Snapshot(state));
       snapshot.lighting_key = SessionLightingKey(t_r, state, events_until(t_r));
       world.SetOptions(site_options);
-      PRESIGHT_ASSIGN_OR_RETURN(const sim::CameraFrame shot, world.RenderCamera(snapshot, left->name));
-      SiteImage image;
-      image.time = t_r;
-      PRESIGHT_ASSIGN_OR_RETURN(image.jpeg, EncodeJpeg(shot.image, config.jpeg_quality));
-      image.world_from_camera = shot.world_from_camera;
-      image.joints = state.robot_q;
-      const int index = static_cast<int>(images.size());
-      images.push_back(std::move(image));
-      for (Operator& op : operators) {
-        ++op.result.images_sent;
-        const transport::PacketFate fate = op.link->Send(t_r, index, images[index].jpeg.size() + 200);
-        if (fate.kind != transport::PacketFate::Kind::kDelivered) ++op.result.images_lost;
+      // The left camera's image, and the right camera's when one is due (at the same instant).
+      const bool right_due =
+          right != nullptr && config.right_image_rate > 0.0 && next_right / config.right_image_rate <= t_r + 1e-9;
+      for (const model::CameraSpec* spec : {left, right_due ? right : nullptr}) {
+        if (spec == nullptr) continue;
+        PRESIGHT_ASSIGN_OR_RETURN(const sim::CameraFrame shot, world.RenderCamera(snapshot, spec->name));
+        SiteImage image;
+        image.spec = spec;
+        image.right = spec == right;
+        image.time = t_r;
+        PRESIGHT_ASSIGN_OR_RETURN(image.jpeg, EncodeJpeg(shot.image, config.jpeg_quality));
+        image.world_from_camera = shot.world_from_camera;
+        image.joints = state.robot_q;
+        const int index = static_cast<int>(images.size());
+        images.push_back(std::move(image));
+        for (Operator& op : operators) {
+          ++op.result.images_sent;
+          const transport::PacketFate fate = op.link->Send(t_r, index, images[index].jpeg.size() + 200);
+          if (fate.kind != transport::PacketFate::Kind::kDelivered) ++op.result.images_lost;
+        }
       }
+      if (right_due) ++next_right;
       ++next_image;
     }
 
@@ -270,14 +292,18 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       }
       for (const int index : arrived) {
         SiteImage& image = images[index];
-        if (op.newest >= 0 && image.time <= images[op.newest].time) continue;  // never go back to an older image
+        // Never go back to an older image of the same camera.
+        if (image.right ? image.time <= op.newest_right : op.newest >= 0 && image.time <= images[op.newest].time) {
+          continue;
+        }
         if (!image.decoded) {
           PRESIGHT_ASSIGN_OR_RETURN(Image decoded, DecodeJpeg(image.jpeg));
-          image.camera = left->model;
-          if (decoded.width() != left->model.width || decoded.height() != left->model.height) {
-            const double sx = static_cast<double>(decoded.width()) / left->model.width;
-            const double sy = static_cast<double>(decoded.height()) / left->model.height;
-            PRESIGHT_ASSIGN_OR_RETURN(image.camera, left->model.Scaled(sx, sy));
+          const CameraModel& model = image.spec->model;
+          image.camera = model;
+          if (decoded.width() != model.width || decoded.height() != model.height) {
+            const double sx = static_cast<double>(decoded.width()) / model.width;
+            const double sy = static_cast<double>(decoded.height()) / model.height;
+            PRESIGHT_ASSIGN_OR_RETURN(image.camera, model.Scaled(sx, sy));
           }
           image.decoded = std::move(decoded);
         }
@@ -289,7 +315,11 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
         received.joints = image.joints;
         PRESIGHT_ASSIGN_OR_RETURN(const predict::ReceiveResult got, op.display->Receive(received));
         if (got.accuracy) op.result.accuracy.push_back(*got.accuracy);
-        op.newest = index;
+        if (image.right) {
+          op.newest_right = image.time;
+        } else {
+          op.newest = index;
+        }
         ++op.result.images_received;
       }
     }

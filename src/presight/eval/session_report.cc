@@ -36,6 +36,7 @@ nlohmann::json ConfigJson(const SessionConfig& c) {
           {"display_height", c.display_height},
           {"head_motion", c.head_motion},
           {"survey_s", c.survey},
+          {"right_image_rate_hz", c.right_image_rate},
           {"camera_samples_per_pixel", c.camera_samples_per_pixel},
           {"truth_samples_per_pixel", c.truth_samples_per_pixel},
           {"inject_pose_errors", c.inject_pose_errors},

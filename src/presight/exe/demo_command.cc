@@ -30,10 +30,10 @@ namespace {
 Status LoadSessionConfig(const std::string& path, eval::SessionConfig& config) {
   if (path.empty()) return OkStatus();
   PRESIGHT_ASSIGN_OR_RETURN(const ConfigNode root, ConfigNode::LoadFile(path));
-  PRESIGHT_TRY(
-      root.CheckKeys({"scene", "duration", "round_trips", "jitter", "bandwidth_bps", "image_rate", "jpeg_quality",
-                      "eval_rate", "display_width", "display_height", "head_motion", "inject_pose_errors", "seed",
-                      "sample_frames", "survey", "camera_samples_per_pixel", "truth_samples_per_pixel"}));
+  PRESIGHT_TRY(root.CheckKeys({"scene", "duration", "round_trips", "jitter", "bandwidth_bps", "image_rate",
+                               "jpeg_quality", "eval_rate", "display_width", "display_height", "head_motion",
+                               "inject_pose_errors", "seed", "sample_frames", "survey", "camera_samples_per_pixel",
+                               "truth_samples_per_pixel", "right_image_rate"}));
   PRESIGHT_ASSIGN_OR_RETURN(config.scene, root.GetStringOr("scene", config.scene));
   PRESIGHT_ASSIGN_OR_RETURN(config.duration, root.GetDoubleOr("duration", config.duration));
   if (root.Has("round_trips")) {
@@ -51,6 +51,7 @@ Status LoadSessionConfig(const std::string& path, eval::SessionConfig& config) {
   config.display_height = static_cast<int>(height);
   PRESIGHT_ASSIGN_OR_RETURN(config.head_motion, root.GetDoubleOr("head_motion", config.head_motion));
   PRESIGHT_ASSIGN_OR_RETURN(config.survey, root.GetDoubleOr("survey", config.survey));
+  PRESIGHT_ASSIGN_OR_RETURN(config.right_image_rate, root.GetDoubleOr("right_image_rate", config.right_image_rate));
   PRESIGHT_ASSIGN_OR_RETURN(config.inject_pose_errors, root.GetBoolOr("inject_pose_errors", config.inject_pose_errors));
   PRESIGHT_ASSIGN_OR_RETURN(const long long seed, root.GetIntOr("seed", static_cast<long long>(config.seed)));
   config.seed = static_cast<uint64_t>(seed);
@@ -112,7 +113,7 @@ void AddSessionOptions(CLI::App* app, SessionArguments& args) {
   app->add_option("--config", args.config_path,
                   "YAML session settings (scene, duration, round_trips, jitter, bandwidth_bps, image_rate, "
                   "jpeg_quality, eval_rate, display_width, display_height, head_motion, inject_pose_errors, seed, "
-                  "sample_frames, survey, camera_samples_per_pixel, truth_samples_per_pixel)");
+                  "sample_frames, survey, camera_samples_per_pixel, truth_samples_per_pixel, right_image_rate)");
   app->add_option("--duration", args.duration, "Evaluated display time [s]")->check(CLI::Range(0.1, 600.0));
   app->add_option("--width", args.width, "Display width [px]")->check(CLI::Range(16, 8192));
   app->add_option("--height", args.height, "Display height [px]")->check(CLI::Range(16, 8192));
