@@ -117,7 +117,7 @@ TEST(Cli, DemoRunsTheClosedLoopEndToEnd) {
   int frames = 0;
   for (const auto& entry : std::filesystem::directory_iterator(dir + "/frames"))
     frames += entry.path().extension() == ".png";
-  EXPECT_EQ(frames, 3 * 5);  // three sample frames: truth and four methods
+  EXPECT_EQ(frames, 3 * 6);  // three sample frames: truth, four methods, presight's untextured pixels marked
 }
 
 TEST(Cli, EvalPrintsTheTableAsJson) {

@@ -389,6 +389,7 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
         sample.t_p = t_p;
         sample.truth = truth.image;
         sample.methods = shown;
+        sample.presight_textured = presight_textured;
         result.samples.push_back(std::move(sample));
       }
       op.result.frames.push_back(record);

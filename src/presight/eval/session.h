@@ -97,6 +97,7 @@ struct SampleFrame {
   double t_p = 0.0;
   Image truth;
   std::array<Image, kMethodCount> methods;
+  Mask presight_textured;  // the pixels of presight's frame that an image textured
 };
 
 struct RoundTripResult {

@@ -132,6 +132,16 @@ Status WriteSessionReport(const SessionResult& result, const std::filesystem::pa
         PRESIGHT_TRY(WriteImage((dir / file).string(), s.methods[static_cast<int>(m)]));
         row.push_back({file, MethodName(m)});
       }
+      // Where presight showed no image's texture (the model's own colour), in magenta.
+      if (!s.presight_textured.empty()) {
+        Image marked = s.methods[static_cast<int>(Method::kPresight)].Clone();
+        marked.mat().setTo(cv::Scalar(255, 0, 255), s.presight_textured.mat() == 0);
+        const std::string file = stem + "_presight_untextured.png";
+        PRESIGHT_TRY(WriteImage((dir / file).string(), marked));
+        row.push_back({file, StringPrintf("presight, untextured in magenta (%.1f %%)",
+                                          100.0 * (1.0 - static_cast<double>(s.presight_textured.CountValid()) /
+                                                             static_cast<double>(marked.width() * marked.height())))});
+      }
       report.AddImages(row);
     }
 
