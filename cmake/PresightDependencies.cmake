@@ -10,6 +10,7 @@ find_package(spdlog REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(JPEG REQUIRED)  # libjpeg-turbo: JPEG with full-resolution colour (image/image_io.h)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(epoxy REQUIRED IMPORTED_TARGET epoxy)
 # Windows for the operator's display (the same OpenGL code path as headless EGL).

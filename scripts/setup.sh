@@ -11,7 +11,7 @@ PACKAGES=(
   # libraries (docs/architecture.md says why each)
   libeigen3-dev libopencv-dev libspdlog-dev libfmt-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   liborocos-kdl-dev libceres-dev libembree-dev libassimp-dev
-  cyclonedds-dev cyclonedds-tools libsqlite3-dev
+  cyclonedds-dev cyclonedds-tools libsqlite3-dev libjpeg62-turbo-dev
   # DDS Security: certificates and signed documents (`presight security init`)
   openssl
   # headless OpenGL through EGL (Mesa llvmpipe where no GPU driver is present)

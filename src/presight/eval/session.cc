@@ -269,7 +269,9 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
         image.spec = spec;
         image.right = spec == right;
         image.time = t_r;
-        PRESIGHT_ASSIGN_OR_RETURN(image.jpeg, EncodeJpeg(shot.image, config.jpeg_quality));
+        PRESIGHT_ASSIGN_OR_RETURN(image.jpeg,
+                                  EncodeJpeg(shot.image, config.jpeg_quality,
+                                             config.jpeg_full_chroma ? JpegChroma::kFull : JpegChroma::kSubsampled));
         image.world_from_camera = shot.world_from_camera;
         image.joints = state.robot_q;
         const int index = static_cast<int>(images.size());

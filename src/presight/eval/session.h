@@ -56,6 +56,8 @@ struct SessionConfig {
   double bandwidth_bps = 20e6;              // downlink [bit/s]; 0 = unlimited
   double image_rate = 10.0;                 // [Hz] camera images sent by the site
   int jpeg_quality = 95;                    // about 11 Mbit/s at 10 Hz of 640x480 work-cell images
+  // The images' colour at full resolution (JPEG 4:4:4) rather than half (4:2:0).
+  bool jpeg_full_chroma = true;
   // [Hz] images of the stereo head's right camera sent as well (0 = none; at most image_rate): they
   // show surfaces the left camera does not see from where the operator's eye is (about 2 Mbit/s at 2 Hz).
   double right_image_rate = 2.0;

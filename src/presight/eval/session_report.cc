@@ -31,6 +31,7 @@ nlohmann::json ConfigJson(const SessionConfig& c) {
           {"bandwidth_bps", c.bandwidth_bps},
           {"image_rate_hz", c.image_rate},
           {"jpeg_quality", c.jpeg_quality},
+          {"jpeg_full_chroma", c.jpeg_full_chroma},
           {"eval_rate_hz", c.eval_rate},
           {"display_width", c.display_width},
           {"display_height", c.display_height},

@@ -52,6 +52,7 @@ Status LoadSessionConfig(const std::string& path, eval::SessionConfig& config) {
   PRESIGHT_ASSIGN_OR_RETURN(config.head_motion, root.GetDoubleOr("head_motion", config.head_motion));
   PRESIGHT_ASSIGN_OR_RETURN(config.survey, root.GetDoubleOr("survey", config.survey));
   PRESIGHT_ASSIGN_OR_RETURN(config.right_image_rate, root.GetDoubleOr("right_image_rate", config.right_image_rate));
+  PRESIGHT_ASSIGN_OR_RETURN(config.jpeg_full_chroma, root.GetBoolOr("jpeg_full_chroma", config.jpeg_full_chroma));
   PRESIGHT_ASSIGN_OR_RETURN(config.inject_pose_errors, root.GetBoolOr("inject_pose_errors", config.inject_pose_errors));
   PRESIGHT_ASSIGN_OR_RETURN(const long long seed, root.GetIntOr("seed", static_cast<long long>(config.seed)));
   config.seed = static_cast<uint64_t>(seed);
@@ -110,10 +111,11 @@ Result<eval::SessionResult> Run(const eval::SessionConfig& config, Progress::Mod
 }
 
 void AddSessionOptions(CLI::App* app, SessionArguments& args) {
-  app->add_option("--config", args.config_path,
-                  "YAML session settings (scene, duration, round_trips, jitter, bandwidth_bps, image_rate, "
-                  "jpeg_quality, eval_rate, display_width, display_height, head_motion, inject_pose_errors, seed, "
-                  "sample_frames, survey, camera_samples_per_pixel, truth_samples_per_pixel, right_image_rate)");
+  app->add_option(
+      "--config", args.config_path,
+      "YAML session settings (scene, duration, round_trips, jitter, bandwidth_bps, image_rate, "
+      "jpeg_quality, eval_rate, display_width, display_height, head_motion, inject_pose_errors, seed, "
+      "sample_frames, survey, camera_samples_per_pixel, truth_samples_per_pixel, right_image_rate, jpeg_full_chroma)");
   app->add_option("--duration", args.duration, "Evaluated display time [s]")->check(CLI::Range(0.1, 600.0));
   app->add_option("--width", args.width, "Display width [px]")->check(CLI::Range(16, 8192));
   app->add_option("--height", args.height, "Display height [px]")->check(CLI::Range(16, 8192));

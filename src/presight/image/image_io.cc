@@ -1,5 +1,12 @@
 #include "presight/image/image_io.h"
 
+// libjpeg needs <cstdio> before it.
+#include <csetjmp>
+#include <cstdio>
+#include <cstdlib>
+
+#include <jpeglib.h>
+
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
@@ -10,6 +17,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <string_view>
 
@@ -307,10 +315,72 @@ Result<Image> DepthMillimetresToMetres(const Image& depth_mm) {
   return depth_m;
 }
 
-Result<std::vector<uint8_t>> EncodeJpeg(const Image& image, int quality) {
+namespace {
+
+// libjpeg reports a fatal error through error_exit, which must not return: back to the setjmp. All
+// the encoder's state lives on the heap, so none of it is indeterminate after the longjmp.
+struct JpegEncoder {
+  jpeg_compress_struct info{};
+  jpeg_error_mgr errors{};
+  std::jmp_buf back;
+  char message[JMSG_LENGTH_MAX] = {};
+  unsigned char* buffer = nullptr;
+  unsigned long size = 0;  // NOLINT(runtime/int): libjpeg's type
+
+  ~JpegEncoder() {
+    jpeg_destroy_compress(&info);
+    std::free(buffer);
+  }
+};
+
+void JpegErrorExit(j_common_ptr info) {
+  auto* encoder = static_cast<JpegEncoder*>(info->client_data);
+  (*info->err->format_message)(info, encoder->message);
+  std::longjmp(encoder->back, 1);
+}
+
+// Colour at full resolution (4:4:4), which OpenCV's encoder cannot be asked for: libjpeg directly.
+// Precondition: a non-empty kRgb8 image, quality 1..100.
+Result<std::vector<uint8_t>> EncodeJpegFullChroma(const Image& image, int quality) {
+  const auto encoder = std::make_unique<JpegEncoder>();
+  jpeg_compress_struct& info = encoder->info;
+  info.err = jpeg_std_error(&encoder->errors);
+  encoder->errors.error_exit = JpegErrorExit;
+  info.client_data = encoder.get();
+  if (setjmp(encoder->back) != 0) {
+    return Error(ErrorCode::kInternal, std::string("cannot encode JPEG: ") + encoder->message);
+  }
+  jpeg_create_compress(&info);
+  info.client_data = encoder.get();
+  jpeg_mem_dest(&info, &encoder->buffer, &encoder->size);
+  info.image_width = static_cast<JDIMENSION>(image.width());
+  info.image_height = static_cast<JDIMENSION>(image.height());
+  info.input_components = 3;
+  info.in_color_space = JCS_RGB;
+  jpeg_set_defaults(&info);
+  jpeg_set_quality(&info, quality, TRUE);
+  for (int c = 0; c < info.num_components; ++c) {
+    info.comp_info[c].h_samp_factor = 1;
+    info.comp_info[c].v_samp_factor = 1;
+  }
+  jpeg_start_compress(&info, TRUE);
+  while (info.next_scanline < info.image_height) {
+    JSAMPROW row = const_cast<JSAMPROW>(image.Row<uint8_t>(static_cast<int>(info.next_scanline)));
+    jpeg_write_scanlines(&info, &row, 1);
+  }
+  jpeg_finish_compress(&info);
+  return std::vector<uint8_t>(encoder->buffer, encoder->buffer + encoder->size);
+}
+
+}  // namespace
+
+Result<std::vector<uint8_t>> EncodeJpeg(const Image& image, int quality, JpegChroma chroma) {
   if (quality < 1 || quality > 100) {
     return Error(ErrorCode::kInvalidArgument,
                  "cannot encode JPEG: quality is " + std::to_string(quality) + "; it must be in 1..100");
+  }
+  if (chroma == JpegChroma::kFull && !image.empty() && image.format() == PixelFormat::kRgb8) {
+    return EncodeJpegFullChroma(image, quality);
   }
   ImageWriteOptions options;
   options.jpeg_quality = quality;

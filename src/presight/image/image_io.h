@@ -84,9 +84,15 @@ Result<Image> DepthMetresToMillimetres(const Image& depth_m);
 // Error kInvalidArgument when `depth_mm` is not kDepthMm16.
 Result<Image> DepthMillimetresToMetres(const Image& depth_mm);
 
+// How a JPEG image holds colour: the chroma at half resolution each way (4:2:0, the codec's usual
+// default and the smaller file) or at full resolution (4:4:4: colour edges as sharp as the luma's,
+// about a third more bytes at quality 95).
+enum class JpegChroma { kSubsampled, kFull };
+
 // Encodes a kGrey8 or kRgb8 image as JPEG bytes, `quality` 1..100. Errors: kInvalidArgument for
 // another format, an empty image or a quality out of range.
-Result<std::vector<uint8_t>> EncodeJpeg(const Image& image, int quality = 90);
+Result<std::vector<uint8_t>> EncodeJpeg(const Image& image, int quality = 90,
+                                        JpegChroma chroma = JpegChroma::kSubsampled);
 // Decodes JPEG bytes into kGrey8 or kRgb8. Errors: kParse when the bytes are not a JPEG image or are
 // corrupt or truncated (the message gives the byte count; callers add where the bytes came from with
 // Error::WithContext).

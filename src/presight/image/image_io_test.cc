@@ -129,6 +129,32 @@ TEST(ImageIo, JpegQualityChangesTheFile) {
   EXPECT_GT(*Psnr(*DecodeJpeg(*large), image), *Psnr(*DecodeJpeg(*small), image));
 }
 
+// Full-resolution colour keeps a colour edge: red and blue columns one pixel wide on the same luma
+// come back far closer than with the chroma at half resolution, in a larger file.
+TEST(ImageIo, FullChromaJpegKeepsColourEdges) {
+  Image stripes(64, 48, PixelFormat::kRgb8);
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x)
+      stripes.At<cv::Vec3b>(x, y) = x % 2 == 0 ? cv::Vec3b(200, 40, 60) : cv::Vec3b(40, 60, 230);
+  const auto subsampled = EncodeJpeg(stripes, 95);
+  const auto full = EncodeJpeg(stripes, 95, JpegChroma::kFull);
+  ASSERT_TRUE(subsampled.ok() && full.ok());
+  EXPECT_GT(full->size(), subsampled->size());
+  const auto decoded = DecodeJpeg(*full);
+  ASSERT_TRUE(decoded.ok()) << decoded.error().message();
+  EXPECT_EQ(decoded->format(), PixelFormat::kRgb8);
+  const double full_db = *Psnr(*decoded, stripes);
+  const double subsampled_db = *Psnr(*DecodeJpeg(*subsampled), stripes);
+  EXPECT_GT(full_db, 35.0);
+  EXPECT_GT(full_db, subsampled_db + 10.0) << subsampled_db;
+  // A grey image has no colour to keep: the same as the usual encoding.
+  const Image grey = *stripes.ToGrey();
+  EXPECT_EQ(*EncodeJpeg(grey, 95, JpegChroma::kFull), *EncodeJpeg(grey, 95));
+  // Bad input is refused as before.
+  EXPECT_FALSE(EncodeJpeg(stripes, 0, JpegChroma::kFull).ok());
+  EXPECT_FALSE(EncodeJpeg(Image(), 95, JpegChroma::kFull).ok());
+}
+
 TEST(ImageIo, GreyJpegStaysGrey) {
   const Image grey = *MakeColourImage(64, 48).ToGrey();
   const std::string path = testing::TempDir() + "/grey.jpeg";
