@@ -11,6 +11,17 @@
 namespace presight::testing {
 namespace {
 
+// `presight demo` with a configuration file that holds `yaml`.
+CommandOutput DemoWithConfig(const std::string& yaml) {
+  const std::string dir = TempDir();
+  const std::string path = dir + "/demo.yaml";
+  {
+    std::ofstream out(path);
+    out << yaml;
+  }
+  return RunPresight("demo --config " + path + " --out " + dir + "/out");
+}
+
 TEST(Cli, HelpListsCommands) {
   const CommandOutput r = RunPresight("--help");
   EXPECT_EQ(r.exit_status, 0) << r.err;
@@ -62,25 +73,13 @@ TEST(Cli, MalformedConfigurationNamesFileLineAndKey) {
 }
 
 TEST(Cli, RightImagesFasterThanTheLeftAreRefused) {
-  const std::string dir = TempDir();
-  const std::string path = dir + "/demo.yaml";
-  {
-    std::ofstream out(path);
-    out << "duration: 2\nimage_rate: 10\nright_image_rate: 20\n";
-  }
-  const CommandOutput r = RunPresight("demo --config " + path + " --out " + dir + "/out");
+  const CommandOutput r = DemoWithConfig("duration: 2\nimage_rate: 10\nright_image_rate: 20\n");
   EXPECT_EQ(r.exit_status, 1);
   EXPECT_NE(r.err.find("right_image_rate = 20 must be in [0, image_rate] Hz"), std::string::npos) << r.err;
 }
 
 TEST(Cli, MisspeltConfigurationKeyIsNamed) {
-  const std::string dir = TempDir();
-  const std::string path = dir + "/demo.yaml";
-  {
-    std::ofstream out(path);
-    out << "duration: 2\nround_trip: 1.0\n";
-  }
-  const CommandOutput r = RunPresight("demo --config " + path + " --out " + dir + "/out");
+  const CommandOutput r = DemoWithConfig("duration: 2\nround_trip: 1.0\n");
   EXPECT_EQ(r.exit_status, 1);
   EXPECT_NE(r.err.find("round_trip"), std::string::npos) << r.err;
 }
