@@ -46,8 +46,7 @@ double UntexturedFraction(const Mask& valid) {
 }
 
 struct SiteImage {
-  const model::CameraSpec* spec = nullptr;  // the camera that took it
-  bool right = false;                       // the right camera's (fills the memory; never the baselines')
+  const model::CameraSpec* spec = nullptr;  // the camera that took it (the right camera's fill the memory only)
   double time = 0.0;
   std::vector<uint8_t> jpeg;
   Rigid3 world_from_camera;
@@ -267,7 +266,6 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
         PRESIGHT_ASSIGN_OR_RETURN(const sim::CameraFrame shot, world.RenderCamera(snapshot, spec->name));
         SiteImage image;
         image.spec = spec;
-        image.right = spec == right;
         image.time = t_r;
         PRESIGHT_ASSIGN_OR_RETURN(image.jpeg,
                                   EncodeJpeg(shot.image, config.jpeg_quality,
@@ -295,7 +293,8 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       for (const int index : arrived) {
         SiteImage& image = images[index];
         // Never go back to an older image of the same camera.
-        if (image.right ? image.time <= op.newest_right : op.newest >= 0 && image.time <= images[op.newest].time) {
+        const bool from_right = image.spec == right;
+        if (from_right ? image.time <= op.newest_right : op.newest >= 0 && image.time <= images[op.newest].time) {
           continue;
         }
         if (!image.decoded) {
@@ -317,7 +316,7 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
         received.joints = image.joints;
         PRESIGHT_ASSIGN_OR_RETURN(const predict::ReceiveResult got, op.display->Receive(received));
         if (got.accuracy) op.result.accuracy.push_back(*got.accuracy);
-        if (image.right) {
+        if (from_right) {
           op.newest_right = image.time;
         } else {
           op.newest = index;

@@ -350,8 +350,7 @@ Result<std::vector<uint8_t>> EncodeJpegFullChroma(const Image& image, int qualit
   if (setjmp(encoder->back) != 0) {
     return Error(ErrorCode::kInternal, std::string("cannot encode JPEG: ") + encoder->message);
   }
-  jpeg_create_compress(&info);
-  info.client_data = encoder.get();
+  jpeg_create_compress(&info);  // keeps err and client_data
   jpeg_mem_dest(&info, &encoder->buffer, &encoder->size);
   info.image_width = static_cast<JDIMENSION>(image.width());
   info.image_height = static_cast<JDIMENSION>(image.height());

@@ -94,18 +94,25 @@ void RenderTarget::BindAndClear(const Eigen::Vector3f& clear_srgb, bool surface,
   glNamedFramebufferDrawBuffers(framebuffer_, 3, selected);
 }
 
-Result<Image> RenderTarget::ReadColour() const {
-  Image image(width_, height_, PixelFormat::kRgb8);
+Status RenderTarget::ReadColourBytes(unsigned format, cv::Mat& into, const char* what) const {
   glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_);
   glNamedFramebufferReadBuffer(framebuffer_, GL_COLOR_ATTACHMENT0);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glPixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(image.stride_bytes() / 3));
-  glReadPixels(0, 0, width_, height_, GL_RGB, GL_UNSIGNED_BYTE, image.mat().data);
+  glPixelStorei(GL_PACK_ROW_LENGTH, static_cast<GLint>(into.step[0] / into.elemSize()));
+  glReadPixels(0, 0, width_, height_, format, GL_UNSIGNED_BYTE, into.data);
   glPixelStorei(GL_PACK_ROW_LENGTH, 0);
   const GLenum error = glGetError();
   if (error != GL_NO_ERROR) {
-    return Error(ErrorCode::kInternal, "reading the colour of the render target: GL error " + std::to_string(error));
+    return Error(ErrorCode::kInternal,
+                 std::string("reading the ") + what + " of the render target: GL error " + std::to_string(error));
   }
+  return OkStatus();
+}
+
+Result<Image> RenderTarget::ReadColour() const {
+  Image image(width_, height_, PixelFormat::kRgb8);
+  cv::Mat pixels = image.mat();
+  PRESIGHT_TRY(ReadColourBytes(GL_RGB, pixels, "colour"));
   return image;
 }
 
@@ -135,16 +142,7 @@ Result<Image> RenderTarget::ReadTextureWeight() const {
 
 Result<Mask> RenderTarget::ReadTexturedMask() const {
   cv::Mat rgba(height_, width_, CV_8UC4);
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_);
-  glNamedFramebufferReadBuffer(framebuffer_, GL_COLOR_ATTACHMENT0);
-  glPixelStorei(GL_PACK_ALIGNMENT, 4);
-  glPixelStorei(GL_PACK_ROW_LENGTH, 0);
-  glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
-  const GLenum error = glGetError();
-  if (error != GL_NO_ERROR) {
-    return Error(ErrorCode::kInternal,
-                 "reading the textured mask of the render target: GL error " + std::to_string(error));
-  }
+  PRESIGHT_TRY(ReadColourBytes(GL_RGBA, rgba, "textured mask"));
   cv::Mat alpha;
   cv::extractChannel(rgba, alpha, 3);
   return Mask(cv::Mat(alpha > 127));

@@ -96,6 +96,9 @@ class RenderTarget {
  private:
   RenderTarget() = default;
   Result<Image> ReadChannel(int attachment, int channel, bool integer) const;
+  // Reads the colour attachment as 8-bit `format` (GLenum: GL_RGB, GL_RGBA) into `into` (allocated,
+  // width x height, its row stride honoured); `what` names it in the error.
+  Status ReadColourBytes(unsigned format, cv::Mat& into, const char* what) const;
 
   int width_ = 0;
   int height_ = 0;
