@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -147,12 +148,17 @@ int ServeClock(uint32_t domain) {
   const OffsetClock site_clock(seconds(-7));
   auto server = ClockSyncServer::Create(*participant, site_clock);
   if (!server) return Fail(21, server.error());
+  // Serves until it has answered kPings and then 2 s pass without a ping: the parent sends a ping
+  // again when its pong does not come (a pong written before this writer matched the parent's
+  // reader is lost).
   std::size_t answered = 0;
   const MonotonicTime deadline = MonotonicClock::now() + seconds(60);
-  while (answered < kPings && MonotonicClock::now() < deadline) {
+  MonotonicTime last_ping = MonotonicClock::now();
+  while (MonotonicClock::now() < deadline && (answered < kPings || MonotonicClock::now() < last_ping + seconds(2))) {
     auto served = server->Serve(milliseconds(100));
     if (!served) return Fail(22, served.error());
     answered += *served;
+    if (*served > 0) last_ping = MonotonicClock::now();
   }
   if (answered < kPings) return 23;
   // Stay until the last pong is delivered (the parent's reader is reliable).
@@ -170,12 +176,16 @@ TEST(TransportMultiprocess, ClockOffsetOfAnotherProcess) {
   auto client = ClockSyncClient::Create(*participant, 1, local_clock);
   ASSERT_TRUE(client.ok());
   ASSERT_TRUE(client->WaitForServer(seconds(60)).ok());
+  // A ping written while the server's reader has not yet matched this writer can be lost (both ends
+  // match each other independently), so a ping unanswered after a second is sent again, as the
+  // session's periodic pings are.
   std::size_t samples = 0;
   const MonotonicTime deadline = MonotonicClock::now() + seconds(60);
-  for (int i = 0; i < kPings && MonotonicClock::now() < deadline; ++i) {
+  while (samples < static_cast<std::size_t>(kPings) && MonotonicClock::now() < deadline) {
     ASSERT_TRUE(client->Ping().ok());
+    const MonotonicTime resend = MonotonicClock::now() + seconds(1);
     std::size_t got = 0;
-    while (got == 0 && MonotonicClock::now() < deadline) {
+    while (got == 0 && MonotonicClock::now() < std::min(resend, deadline)) {
       auto received = client->Receive(milliseconds(100));
       ASSERT_TRUE(received.ok());
       got += *received;
@@ -183,7 +193,7 @@ TEST(TransportMultiprocess, ClockOffsetOfAnotherProcess) {
     samples += got;
   }
   EXPECT_EQ(child.Join(), 0);
-  ASSERT_EQ(samples, static_cast<std::size_t>(kPings));
+  ASSERT_GE(samples, static_cast<std::size_t>(kPings));
   auto estimate = client->Estimate();
   ASSERT_TRUE(estimate.has_value());
   EXPECT_LE(std::abs((estimate->offset - seconds(-7)).count()), estimate->round_trip.count() / 2 + 1);
