@@ -200,7 +200,7 @@ int main(int argc, char** argv) {
   const int height = argc > 3 ? std::atoi(argv[3]) : 720;
   const std::string folder = argc > 4 ? argv[4] : "";
   if (frames < 10 || width < 16 || height < 16) {
-    std::fprintf(stderr, "usage: render_bench [frames >= 10] [width >= 16] [height >= 16]\n");
+    std::fprintf(stderr, "usage: render_bench [frames >= 10] [width >= 16] [height >= 16] [folder] [session]\n");
     return 2;
   }
   auto context = render::EglContext::CreateHeadless();
@@ -315,6 +315,18 @@ int main(int argc, char** argv) {
   // The quad baseline draws a full-size image.
   Image frame_image(width, height, PixelFormat::kRgb8);
   cv::resize(photo->mat(), frame_image.mat(), frame_image.mat().size());
+  // `render_bench FRAMES W H "" session`: only the session's display and the quad (for profiling).
+  if (argc > 5 && std::string(argv[5]) == "session" && workcell.ok()) {
+    auto shown = presight::predict::PredictiveDisplay::Create(*workcell, {});
+    if (!shown.ok() || !renderer.SetImage(frame_image).ok()) return 1;
+    bool bad = false;
+    const Timing t = TimeFrames(frames, [&] { bad |= !(*shown)->Render(0.0, display, target).ok(); });
+    const Timing q = TimeFrames(frames, [&] { bad |= !renderer.DrawImage(target).ok(); });
+    if (bad) return 1;
+    std::printf("session display %.2f ms p50 (cpu %.2f), quad %.2f ms p50 (cpu %.2f)\n", t.p50, t.cpu_mean, q.p50,
+                q.cpu_mean);
+    return 0;
+  }
 
   render::ProjectiveOptions options;
   options.draw.cull_back_faces = false;

@@ -286,40 +286,72 @@ void main() { o_z = vec4(v_z, 0.0, 0.0, 0.0); }
 )";
 
 // The draw carries a moved part's texels from its reference pose to where it is now.
+// The draw is compiled per variant (DrawVariant): RELIGHT carries the relighting factor of a moved part,
+// CONSTANT draws a part the atlas does not hold in one colour, SURFACE writes the camera depth, the
+// weight and the ids besides the colour (an operator's screen needs colour alone), FILL_WITH_MODEL
+// shows the model's own colour where no image saw a texel. On llvmpipe every varying and output costs
+// per fragment, so each draw carries only what it uses.
 constexpr const char* kDrawVertexShader = R"(
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
 uniform mat4 u_clip_from_part;
-uniform vec4 u_camera_z_from_part;
+#if !CONSTANT
 out vec2 v_uv;
+#endif
+#if SURFACE
+uniform vec4 u_camera_z_from_part;
 out float v_z;
+#endif
+#if RELIGHT
 out vec3 v_relight;
+#endif
 void main() {
+#if !CONSTANT
   v_uv = a_uv;
+#endif
+#if RELIGHT
   v_relight = Relight(a_position, a_normal, u_world_from_reference, u_world_from_part);
+#endif
+#if SURFACE
   v_z = dot(u_camera_z_from_part.xyz, a_position) + u_camera_z_from_part.w;
+#endif
   gl_Position = u_clip_from_part * vec4(a_position, 1.0);
 }
 )";
 constexpr const char* kDrawFragmentShader = R"(
 layout(early_fragment_tests) in;
-in vec2 v_uv;
-in float v_z;
-in vec3 v_relight;
 layout(location = 0) out vec4 o_colour;
+#if CONSTANT
+uniform vec3 u_constant;  // sRGB colour of a part the atlas does not hold
+#else
+in vec2 v_uv;
+uniform sampler2D u_atlas;
+#endif
+#if RELIGHT
+in vec3 v_relight;
+#endif
+#if SURFACE
+in float v_z;
 layout(location = 1) out vec2 o_surface;
 layout(location = 2) out ivec2 o_ids;
-uniform sampler2D u_atlas;
 uniform int u_part_id;
 uniform int u_face_base;
-uniform vec4 u_constant;  // sRGB colour, 1 = use it (a part the atlas does not hold)
-uniform vec3 u_clear;
+#endif
+#if FILL_WITH_MODEL
 uniform vec3 u_fill_gain;  // on the model's own colour of texels no image saw
+#else
+uniform vec3 u_clear;
+#endif
 void main() {
+#if CONSTANT
+  vec4 t = vec4(u_constant, 0.0);
+#else
   vec4 t = texture(u_atlas, v_uv);
+#endif
+#if RELIGHT
   t.rgb *= v_relight;
-  t = mix(t, vec4(u_constant.rgb, 0.0), u_constant.w);
+#endif
   // Alpha: 1 where an image textured the pixel (RenderTarget::ReadTexturedMask), as the weight.
   float textured = t.a > 0.0 ? 1.0 : 0.0;
 #if FILL_WITH_MODEL
@@ -327,8 +359,10 @@ void main() {
 #else
   o_colour = vec4(t.a > 0.0 ? t.rgb : u_clear, textured);
 #endif
+#if SURFACE
   o_surface = vec2(v_z, t.a);
   o_ids = ivec2(u_part_id, u_face_base == 0 ? 0 : (u_face_base | gl_PrimitiveID));
+#endif
 }
 )";
 
@@ -460,7 +494,6 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   r->atlas_ = std::move(atlas);
   const std::string version = "#version 450 core\n";
   const std::string bake_vertex = std::string(kRelightGlsl) + kBakeVertexShader;
-  const std::string draw_vertex = std::string(kRelightGlsl) + kDrawVertexShader;
   PRESIGHT_ASSIGN_OR_RETURN(r->bake_program_,
                             GlProgram::Build("atlas bake", version, bake_vertex.c_str(), kBakeFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->clear_program_,
@@ -471,13 +504,6 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
                                                                         kRectVertexShader, kResolveFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->depth_program_,
                             GlProgram::Build("atlas visibility", version, kDepthVertexShader, kDepthFragmentShader));
-  for (int fill = 0; fill < 2; ++fill) {
-    PRESIGHT_ASSIGN_OR_RETURN(r->draw_programs_[fill],
-                              GlProgram::Build(fill ? "atlas draw (model fill)" : "atlas draw",
-                                               version + "#define FILL_WITH_MODEL " + std::to_string(fill) + "\n",
-                                               draw_vertex.c_str(), kDrawFragmentShader));
-    glProgramUniform1i(r->draw_programs_[fill].id(), r->draw_programs_[fill].Uniform("u_atlas"), 0);
-  }
   PRESIGHT_ASSIGN_OR_RETURN(const GlProgram fill_program,
                             GlProgram::Build("atlas model fill", version, kFillVertexShader, kFillFragmentShader));
   const GlProgram& bake = r->bake_program_;
@@ -499,7 +525,6 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
     for (const model::PosedPart& part : reference.parts) r->reference_pose_.emplace(part.part_id, part.world_from_part);
   }
   r->UploadLamps(r->bake_program_);
-  for (const GlProgram& program : r->draw_programs_) r->UploadLamps(program);
 
   const int width = r->atlas_.width;
   const int height = r->atlas_.height;
@@ -681,11 +706,16 @@ void AtlasRenderer::UploadLamps(const GlProgram& program) const {
   glProgramUniform1f(p, program.Uniform("u_inverse_gamma"), static_cast<float>(1.0 / gamma_));
 }
 
-void AtlasRenderer::SetRelighting(const GlProgram& program, int part_id, const Rigid3& world_from_part) const {
+bool AtlasRenderer::Moved(int part_id, const Rigid3& world_from_part) const {
   const auto reference = relight_ ? reference_pose_.find(part_id) : reference_pose_.end();
-  const bool moved = reference != reference_pose_.end() &&
-                     (reference->second.translation() != world_from_part.translation() ||
-                      reference->second.rotation().coeffs() != world_from_part.rotation().coeffs());
+  return reference != reference_pose_.end() &&
+         (reference->second.translation() != world_from_part.translation() ||
+          reference->second.rotation().coeffs() != world_from_part.rotation().coeffs());
+}
+
+void AtlasRenderer::SetRelighting(const GlProgram& program, int part_id, const Rigid3& world_from_part) const {
+  const bool moved = Moved(part_id, world_from_part);
+  const auto reference = reference_pose_.find(part_id);
   glUniform1i(program.Uniform("u_relight"), moved ? 1 : 0);
   if (!moved) return;
   float matrix[16];
@@ -940,6 +970,25 @@ void AtlasRenderer::VisibleRuns(const photometry::AtlasPartLayout& layout, const
   }
 }
 
+Result<const GlProgram*> AtlasRenderer::DrawProgram(int variant) {
+  GlProgram& program = draw_programs_[variant];
+  if (program.id() != 0) return &program;
+  const bool fill = (variant & kDrawFill) != 0;
+  const bool surface = (variant & kDrawSurface) != 0;
+  const bool relight = (variant & kDrawRelight) != 0;
+  const bool constant = (variant & kDrawConstant) != 0;
+  const std::string prelude = StringPrintf(
+      "#version 450 core\n#define FILL_WITH_MODEL %d\n#define SURFACE %d\n#define RELIGHT %d\n#define CONSTANT %d\n",
+      fill, surface, relight, constant);
+  const std::string vertex = std::string(kRelightGlsl) + kDrawVertexShader;
+  const std::string name =
+      StringPrintf("atlas draw (fill %d, surface %d, relight %d, constant %d)", fill, surface, relight, constant);
+  PRESIGHT_ASSIGN_OR_RETURN(program, GlProgram::Build(name, prelude, vertex.c_str(), kDrawFragmentShader));
+  glProgramUniform1i(program.id(), program.Uniform("u_atlas"), 0);
+  if (relight) UploadLamps(program);
+  return &program;
+}
+
 Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const RenderCamera& camera,
                            const DrawOptions& draw, bool fill_untextured_with_model, RenderTarget& target) {
   PRESIGHT_TRY(camera.Validate());
@@ -962,8 +1011,8 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     }
   }
   target.BindAndClear(draw.clear_srgb, draw.write_depth, draw.write_ids);
-  const GlProgram& program = draw_programs_[fill_untextured_with_model ? 1 : 0];
-  glUseProgram(program.id());
+  const int base_variant =
+      (fill_untextured_with_model ? kDrawFill : 0) | (draw.write_depth || draw.write_ids ? kDrawSurface : 0);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_GREATER);
   glDepthMask(GL_TRUE);
@@ -977,15 +1026,9 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   } else {
     glDisable(GL_CULL_FACE);
   }
-  glUniform3f(program.Uniform("u_clear"), draw.clear_srgb.x(), draw.clear_srgb.y(), draw.clear_srgb.z());
   glBindTextureUnit(0, display_);
-  const int clip_location = program.Uniform("u_clip_from_part");
-  const int z_location = program.Uniform("u_camera_z_from_part");
-  const int part_location = program.Uniform("u_part_id");
-  const int face_location = program.Uniform("u_face_base");
-  const int constant_location = program.Uniform("u_constant");
-  const int gain_location = program.Uniform("u_fill_gain");
-
+  const GlProgram* program = nullptr;
+  std::array<bool, kDrawVariants> cleared_colour_set{};
   const Eigen::Matrix4d clip_from_camera = ClipFromCamera(camera.model, camera.near_plane, camera.far_plane);
   const Rigid3 camera_from_world = camera.world_from_camera.Inverse();
   draw_order_.clear();
@@ -1013,25 +1056,39 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
       VisibleRuns(*layout, camera_from_part, camera.model, camera.near_plane, /*facing=*/false);
       if (runs_.empty()) continue;
     }
+    const bool relit = in_atlas && Moved(part.part_id, part.world_from_part);
+    const int variant = base_variant | (in_atlas ? 0 : kDrawConstant) | (relit ? kDrawRelight : 0);
+    PRESIGHT_ASSIGN_OR_RETURN(const GlProgram* wanted, DrawProgram(variant));
+    if (wanted != program) {
+      program = wanted;
+      glUseProgram(program->id());
+      if (!cleared_colour_set[variant]) {
+        glUniform3f(program->Uniform("u_clear"), draw.clear_srgb.x(), draw.clear_srgb.y(), draw.clear_srgb.z());
+        cleared_colour_set[variant] = true;
+      }
+    }
     const Eigen::Matrix4d m = camera_from_part.ToMatrix();
     StoreMatrix(clip_from_camera * m, matrix);
-    glUniformMatrix4fv(clip_location, 1, GL_FALSE, matrix);
-    glUniform4f(z_location, static_cast<float>(m(2, 0)), static_cast<float>(m(2, 1)), static_cast<float>(m(2, 2)),
-                static_cast<float>(m(2, 3)));
-    glUniform1i(part_location, part.part_id);
-    glUniform1i(face_location, draw.write_ids && part.part_id >= 1 ? (part.part_id << kFaceTriangleBits) : 0);
-    SetRelighting(program, in_atlas ? part.part_id : -1, part.world_from_part);
-    const Eigen::Vector3f& fill_gain = FillGain(part.part_id);
-    glUniform3f(gain_location, fill_gain.x(), fill_gain.y(), fill_gain.z());
-    if (in_atlas) {
-      glUniform4f(constant_location, 0.0f, 0.0f, 0.0f, 0.0f);
-    } else {
+    glUniformMatrix4fv(program->Uniform("u_clip_from_part"), 1, GL_FALSE, matrix);
+    if ((variant & kDrawSurface) != 0) {
+      glUniform4f(program->Uniform("u_camera_z_from_part"), static_cast<float>(m(2, 0)), static_cast<float>(m(2, 1)),
+                  static_cast<float>(m(2, 2)), static_cast<float>(m(2, 3)));
+      glUniform1i(program->Uniform("u_part_id"), part.part_id);
+      glUniform1i(program->Uniform("u_face_base"),
+                  draw.write_ids && part.part_id >= 1 ? (part.part_id << kFaceTriangleBits) : 0);
+    }
+    if (relit) SetRelighting(*program, part.part_id, part.world_from_part);
+    if ((variant & kDrawFill) != 0) {
+      const Eigen::Vector3f& fill_gain = FillGain(part.part_id);
+      glUniform3f(program->Uniform("u_fill_gain"), fill_gain.x(), fill_gain.y(), fill_gain.z());
+    }
+    if (!in_atlas) {
       Eigen::Vector3f albedo = Eigen::Vector3f::Constant(0.5f);
       if (materials != nullptr && part.material >= 0 && part.material < static_cast<int>(materials->size())) {
         albedo = (*materials)[part.material].albedo;
       }
-      glUniform4f(constant_location, LinearToSrgb(albedo.x()), LinearToSrgb(albedo.y()), LinearToSrgb(albedo.z()),
-                  1.0f);
+      glUniform3f(program->Uniform("u_constant"), LinearToSrgb(albedo.x()), LinearToSrgb(albedo.y()),
+                  LinearToSrgb(albedo.z()));
     }
     // The back faces of a closed mesh are hidden behind its front faces: never drawn.
     const bool cull = draw.cull_back_faces || (draw_culling_ && in_atlas && closed_parts_.count(part.part_id) != 0);

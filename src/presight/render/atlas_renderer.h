@@ -168,6 +168,8 @@ class AtlasRenderer {
   // Sets the relighting uniforms of `program` for `part` at `world_from_part` (off for a part at its
   // reference pose or without one).
   void SetRelighting(const GlProgram& program, int part_id, const Rigid3& world_from_part) const;
+  // Whether relighting is on and `part` has a reference pose other than world_from_part.
+  bool Moved(int part_id, const Rigid3& world_from_part) const;
   void UploadLamps(const GlProgram& program) const;
   // Draws the runs [first, first + count) of the bound element buffer, indices_per_triangle indices per
   // unit of a run (3 for a chart, 6 for a chart's resolve rectangle).
@@ -195,11 +197,18 @@ class AtlasRenderer {
   std::vector<int> run_counts_;
   std::vector<const void*> run_offsets_;
   GlProgram depth_program_;
-  std::array<GlProgram, 2> draw_programs_;  // [fill with model]
-  unsigned accumulation_ = 0;               // RGBA16F
-  unsigned display_ = 0;                    // RGBA8
-  unsigned model_fill_ = 0;                 // RGBA8, alpha = chart coverage
-  unsigned redirect_ = 0;                   // RG16UI, the texel each texel takes its colour from
+  // The draw's programs, built when first used, by variant: a sum of the kDraw* bits.
+  static constexpr int kDrawFill = 1;      // untextured texels show the model's colour
+  static constexpr int kDrawSurface = 2;   // depth, weight and ids besides the colour
+  static constexpr int kDrawRelight = 4;   // a moved part, relit
+  static constexpr int kDrawConstant = 8;  // a part the atlas does not hold, in its material's colour
+  static constexpr int kDrawVariants = 16;
+  Result<const GlProgram*> DrawProgram(int variant);
+  std::array<GlProgram, kDrawVariants> draw_programs_;
+  unsigned accumulation_ = 0;  // RGBA16F
+  unsigned display_ = 0;       // RGBA8
+  unsigned model_fill_ = 0;    // RGBA8, alpha = chart coverage
+  unsigned redirect_ = 0;      // RG16UI, the texel each texel takes its colour from
   unsigned accumulation_framebuffer_ = 0;
   unsigned display_framebuffer_ = 0;
   unsigned empty_vertex_array_ = 0;
