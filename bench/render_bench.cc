@@ -325,6 +325,10 @@ int main(int argc, char** argv) {
     if (bad) return 1;
     std::printf("session display %.2f ms p50 (cpu %.2f), quad %.2f ms p50 (cpu %.2f)\n", t.p50, t.cpu_mean, q.p50,
                 q.cpu_mean);
+    if (const render::AtlasRenderer* a = (*shown)->atlas()) {
+      std::printf("session atlas %dx%d, scale %.2f, occupancy %.2f, %d charts drawn\n", a->stats().width,
+                  a->stats().height, a->atlas().scale, a->stats().occupancy, a->stats().charts_drawn);
+    }
     return 0;
   }
 
