@@ -322,9 +322,13 @@ int main(int argc, char** argv) {
     bool bad = false;
     const Timing t = TimeFrames(frames, [&] { bad |= !(*shown)->Render(0.0, display, target).ok(); });
     const Timing q = TimeFrames(frames, [&] { bad |= !renderer.DrawImage(target).ok(); });
+    // The arm commanded away from its reference pose: its parts are drawn relit.
+    bad |= !(*shown)->AddCommandedJoints(1.0, workcell->InitialState().robot_q.array() + 0.08).ok();
+    const Timing moved = TimeFrames(frames, [&] { bad |= !(*shown)->Render(1.0, display, target).ok(); });
     if (bad) return 1;
-    std::printf("session display %.2f ms p50 (cpu %.2f), quad %.2f ms p50 (cpu %.2f)\n", t.p50, t.cpu_mean, q.p50,
-                q.cpu_mean);
+    std::printf(
+        "session display %.2f ms p50 (cpu %.2f), arm moved %.2f ms p50 (cpu %.2f), quad %.2f ms p50 (cpu %.2f)\n",
+        t.p50, t.cpu_mean, moved.p50, moved.cpu_mean, q.p50, q.cpu_mean);
     if (const render::AtlasRenderer* a = (*shown)->atlas()) {
       std::printf("session atlas %dx%d, scale %.2f, occupancy %.2f, %d charts drawn\n", a->stats().width,
                   a->stats().height, a->atlas().scale, a->stats().occupancy, a->stats().charts_drawn);

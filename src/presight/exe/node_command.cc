@@ -14,6 +14,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <thread>
@@ -159,7 +160,8 @@ Result<eval::SessionResult> RunProcessesDemo(const eval::SessionConfig& config, 
       Spawn(with({"site", "--scene", config.scene, "--domain", site_domain, "--duration", FormatShortest(end + 0.5),
                   "--image-rate", FormatShortest(config.image_rate), "--seed", std::to_string(config.seed), "--survey",
                   FormatShortest(config.survey), "--samples-per-pixel", std::to_string(config.camera_samples_per_pixel),
-                  "--jpeg-quality", std::to_string(config.jpeg_quality)},
+                  "--jpeg-quality", std::to_string(config.jpeg_quality), "--jpeg-chroma",
+                  config.jpeg_full_chroma ? "full" : "half"},
                  "site.json")));
   std::vector<std::string> link_args = {"link",
                                         "--site-domain",
@@ -239,6 +241,9 @@ void RegisterNodeCommands(CommandRegistry& registry) {
     app->add_option("--duration", o->duration, "Site time to run [s]")->capture_default_str();
     app->add_option("--image-rate", o->image_rate, "Camera images per second of site time")->capture_default_str();
     app->add_option("--jpeg-quality", o->jpeg_quality, "Starting JPEG quality")->capture_default_str();
+    app->add_option("--jpeg-chroma", o->jpeg_full_chroma, "JPEG colour at full resolution (4:4:4) or half (4:2:0)")
+        ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"full", true}, {"half", false}}))
+        ->default_str("full");
     app->add_option("--image-width", o->image_width, "Send images this wide (0: the camera's size)");
     app->add_option("--seed", o->seed, "Camera noise seed")->capture_default_str();
     app->add_option("--survey", o->survey, "The sensor head's survey sweep at the start [s of site time]; 0 = none")

@@ -219,7 +219,8 @@ Result<SiteReport> RunSite(const SiteOptions& options, const std::atomic<bool>& 
       transport::Header header;
       header.stamp = SiteTimeFromSeconds(t_image);
       header.frame_id = left->name;
-      auto message = transport::ToJpegMessage(picture, header, choice.quality);
+      auto message = transport::ToJpegMessage(picture, header, choice.quality,
+                                              options.jpeg_full_chroma ? JpegChroma::kFull : JpegChroma::kSubsampled);
       if (!message.ok()) {
         spdlog::warn("site: JPEG coding failed: {}", message.error().message());
         continue;

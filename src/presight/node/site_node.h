@@ -41,6 +41,9 @@ struct SiteOptions {
   double joint_state_rate = 100.0;  // [Hz]
   int jpeg_quality = 85;            // the starting quality (adaptive coding changes it)
   bool adaptive_coding = true;
+  // The images' colour at full resolution (JPEG 4:4:4) rather than half (4:2:0), as the in-process
+  // session sends them (eval::SessionConfig::jpeg_full_chroma).
+  bool jpeg_full_chroma = true;
   int image_width = 0;  // 0: the camera's own size
   uint64_t seed = 1;
   double survey = 0.0;        // [s] the sensor head's survey sweep at the start (eval::HeadPan)

@@ -19,8 +19,8 @@ std::string Lower(std::string text) {
 
 }  // namespace
 
-Result<CompressedImageMessage> ToJpegMessage(const Image& image, const Header& header, int quality) {
-  PRESIGHT_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, EncodeJpeg(image, quality));
+Result<CompressedImageMessage> ToJpegMessage(const Image& image, const Header& header, int quality, JpegChroma chroma) {
+  PRESIGHT_ASSIGN_OR_RETURN(std::vector<uint8_t> bytes, EncodeJpeg(image, quality, chroma));
   return CompressedImageMessage{header, "jpeg", std::move(bytes)};
 }
 

@@ -3,14 +3,17 @@
 #pragma once
 
 #include "presight/image/image.h"
+#include "presight/image/image_io.h"
 #include "presight/transport/messages.h"
 #include "presight/util/status.h"
 
 namespace presight::transport {
 
-// A kGrey8 or kRgb8 image as a CompressedImage of format "jpeg" at `quality` 1..100. Errors as
-// EncodeJpeg (kInvalidArgument for another format, an empty image or a quality out of range).
-Result<CompressedImageMessage> ToJpegMessage(const Image& image, const Header& header, int quality = 90);
+// A kGrey8 or kRgb8 image as a CompressedImage of format "jpeg" at `quality` 1..100, its colour at half
+// resolution (4:2:0) or full (4:4:4; any JPEG decoder reads both). Errors as EncodeJpeg
+// (kInvalidArgument for another format, an empty image or a quality out of range).
+Result<CompressedImageMessage> ToJpegMessage(const Image& image, const Header& header, int quality = 90,
+                                             JpegChroma chroma = JpegChroma::kSubsampled);
 // A kGrey8, kRgb8 or kDepthMm16 image as a lossless CompressedImage of format "png".
 Result<CompressedImageMessage> ToPngMessage(const Image& image, const Header& header);
 // Decodes a CompressedImage whose format names JPEG ("jpeg", "jpg", or ROS's "rgb8; jpeg compressed

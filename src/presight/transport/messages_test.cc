@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "presight/image/image_io.h"
+#include "presight/image/quality.h"
 #include "presight/transport/image_messages.h"
 
 namespace presight::transport {
@@ -158,6 +159,22 @@ TEST(ImageMessagesTest, JpegMessageDecodesToTheImage) {
   message->format = "jpeg";
   message->data.resize(10);
   EXPECT_EQ(DecodeCompressedImage(*message).error().code(), ErrorCode::kParse);
+}
+
+TEST(ImageMessagesTest, FullChromaJpegMessageKeepsColourEdges) {
+  Image stripes(32, 24, PixelFormat::kRgb8);
+  for (int y = 0; y < 24; ++y) {
+    for (int x = 0; x < 32; ++x)
+      stripes.At<cv::Vec3b>(x, y) = x % 2 == 0 ? cv::Vec3b(200, 40, 60) : cv::Vec3b(40, 60, 230);
+  }
+  auto half = ToJpegMessage(stripes, Header{}, 95);
+  auto full = ToJpegMessage(stripes, Header{}, 95, JpegChroma::kFull);
+  ASSERT_TRUE(half.ok() && full.ok());
+  EXPECT_EQ(full->format, "jpeg");
+  auto from_half = DecodeCompressedImage(*half);
+  auto from_full = DecodeCompressedImage(*full);
+  ASSERT_TRUE(from_half.ok() && from_full.ok());
+  EXPECT_GT(*Psnr(*from_full, stripes), *Psnr(*from_half, stripes) + 10.0);
 }
 
 TEST(ImageMessagesTest, PngMessageIsLossless) {
