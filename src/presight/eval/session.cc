@@ -30,6 +30,7 @@ namespace presight::eval {
 namespace {
 
 constexpr double kDisplayRateHz = 90.0;  // the operator's display (a head-mounted display's rate)
+constexpr int kWarmFrames = 3;           // display frames drawn before each timed one (see below)
 
 Result<MethodScore> Score(const Image& image, const Image& truth, double untextured) {
   MethodScore score;
@@ -347,11 +348,12 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       record.t_p = t_p;
       record.image_time = op.newest >= 0 ? images[op.newest].time : std::nan("");
       std::array<Image, kMethodCount> shown;
-      // presight, timed to the finished frame. The display draws continuously at its rate, so the frame
-      // before this one was drawn 1/90 s earlier (untimed here): without it the timed frame would follow
-      // the simulator's work, which an operator's station does not do, with its caches cold (3-5 ms
+      // presight, timed to the finished frame. The display draws continuously at its rate, so the
+      // kWarmFrames frames before this one were drawn 1/90 s apart (untimed here): without them the
+      // timed frame would follow the simulator's work, which an operator's station does not do, with
+      // its caches cold (the first frame after it costs about twice the steady one; the second, 3 ms
       // more at 1280x720).
-      PRESIGHT_TRY(op.display->Render(t_p - 1.0 / kDisplayRateHz, view, *target));
+      for (int k = kWarmFrames; k >= 1; --k) PRESIGHT_TRY(op.display->Render(t_p - k / kDisplayRateHz, view, *target));
       render::FinishGpu();
       const Stopwatch draw;
       PRESIGHT_TRY(op.display->Render(t_p, view, *target));
