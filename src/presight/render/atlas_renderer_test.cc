@@ -10,7 +10,9 @@
 #include <numbers>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <string>
 
+#include "presight/image/colour.h"
 #include "presight/image/quality.h"
 #include "presight/model/mesh.h"
 #include "presight/photometry/irradiance_model.h"
@@ -257,6 +259,41 @@ TEST_F(AtlasRendererTest, AColourOnlyDrawStillTellsTheTexturedPixels) {
   }
 }
 
+// A part the atlas does not hold (it came after the layout) counts as untextured and, with the fill,
+// shows its material's colour (without it, the clear colour), on the screen's colour-only draw as on
+// the full one.
+TEST_F(AtlasRendererTest, APartTheAtlasDoesNotHoldShowsItsMaterialsColour) {
+  const model::SceneSnapshot wall_only = Scene(false);
+  const model::SceneSnapshot with_box = Scene(true);
+  const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+  auto atlas = AtlasRenderer::Create(Layout(wall_only, 0.01), wall_only);
+  ASSERT_TRUE(atlas.ok()) << atlas.error().message();
+  ASSERT_TRUE((*atlas)->Bake(Source(Photograph(wall_only, camera).first, camera), wall_only, {}).ok());
+  const cv::Vec3b red(static_cast<uint8_t>(std::lround(255.0 * LinearToSrgb(0.8f))),
+                      static_cast<uint8_t>(std::lround(255.0 * LinearToSrgb(0.02f))),
+                      static_cast<uint8_t>(std::lround(255.0 * LinearToSrgb(0.02f))));
+  for (const bool colour_only : {false, true}) {
+    for (const bool fill : {false, true}) {
+      SCOPED_TRACE(std::string(colour_only ? "colour only" : "colour, depth and ids") + (fill ? ", filled" : ""));
+      DrawOptions draw;
+      draw.shading = Shading::kUnlit;
+      draw.write_depth = !colour_only;
+      draw.write_ids = !colour_only;
+      ASSERT_TRUE((*atlas)->Draw(with_box, camera, draw, fill, *target_).ok());
+      const Image colour = *target_->ReadColour();
+      const Mask textured = *target_->ReadTexturedMask();
+      // The box (0.3 m at 1 m: about 45 px across) in the middle of the view.
+      const cv::Vec3b centre = colour.mat().at<cv::Vec3b>(kHeight / 2, kWidth / 2);
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_NEAR(centre[c], fill ? red[c] : std::lround(255.0 * draw.clear_srgb[c]), 1) << c;
+      }
+      EXPECT_FALSE(textured.IsValid(kWidth / 2, kHeight / 2));
+      // The wall beside it is textured.
+      EXPECT_TRUE(textured.IsValid(kWidth / 2 + 40, kHeight / 2));
+    }
+  }
+}
+
 // The spline lookup blurs less: an image of fine detail (noise a little smoothed) baked at one texel
 // per source pixel and drawn from the source camera comes back closer to itself than through the
 // bilinear lookup, on the same texels.
@@ -348,6 +385,13 @@ TEST_F(AtlasRendererTest, RelightingCarriesAMovedPartToTheLightOfItsNewPlace) {
     }
   ASSERT_GT(n, 50);
   EXPECT_NEAR(ratio_sum / n, expected, 0.03);
+  // The screen's draw (colour alone, a program without depth and ids) relights it the same.
+  DrawOptions colour_only;
+  colour_only.shading = Shading::kUnlit;
+  colour_only.write_depth = false;
+  colour_only.write_ids = false;
+  ASSERT_TRUE((*relit)->Draw(turned, follower, colour_only, /*fill_untextured_with_model=*/false, *target_).ok());
+  EXPECT_EQ(cv::norm(target_->ReadColour()->mat(), moved_relit.colour.mat(), cv::NORM_INF), 0.0);
   RecordProperty("relight_ratio", std::to_string(ratio_sum / n));
   RecordProperty("relight_expected", std::to_string(expected));
   EXPECT_FALSE(AtlasRenderer::Create(Layout(scene, 0.01), scene, {}, {true, 0.0}).ok());
