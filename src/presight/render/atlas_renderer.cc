@@ -286,11 +286,11 @@ void main() { o_z = vec4(v_z, 0.0, 0.0, 0.0); }
 )";
 
 // The draw carries a moved part's texels from its reference pose to where it is now.
-// The draw is compiled per variant (DrawVariant): RELIGHT carries the relighting factor of a moved part,
-// CONSTANT draws a part the atlas does not hold in one colour, SURFACE writes the camera depth, the
-// weight and the ids besides the colour (an operator's screen needs colour alone), FILL_WITH_MODEL
-// shows the model's own colour where no image saw a texel. On llvmpipe every varying and output costs
-// per fragment, so each draw carries only what it uses.
+// The draw is compiled per variant (AtlasRenderer::DrawProgram, built when first used): RELIGHT carries the relighting
+// factor of a moved part, CONSTANT draws a part the atlas does not hold in one colour, SURFACE writes the camera depth,
+// the weight and the ids besides the colour (an operator's screen needs colour alone), FILL_WITH_MODEL shows the
+// model's own colour where no image saw a texel. On llvmpipe every varying and output costs per fragment, so each draw
+// carries only what it uses.
 constexpr const char* kDrawVertexShader = R"(
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;

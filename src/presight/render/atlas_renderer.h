@@ -197,7 +197,8 @@ class AtlasRenderer {
   std::vector<int> run_counts_;
   std::vector<const void*> run_offsets_;
   GlProgram depth_program_;
-  // The draw's programs, built when first used, by variant: a sum of the kDraw* bits.
+  // The draw's programs, built when first used (a frame that first needs one pays for its compile, as
+  // it pays for llvmpipe's own code generation for any new state), by variant: a sum of the kDraw* bits.
   static constexpr int kDrawFill = 1;      // untextured texels show the model's colour
   static constexpr int kDrawSurface = 2;   // depth, weight and ids besides the colour
   static constexpr int kDrawRelight = 4;   // a moved part, relit

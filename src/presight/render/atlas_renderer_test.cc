@@ -392,6 +392,19 @@ TEST_F(AtlasRendererTest, RelightingCarriesAMovedPartToTheLightOfItsNewPlace) {
   colour_only.write_ids = false;
   ASSERT_TRUE((*relit)->Draw(turned, follower, colour_only, /*fill_untextured_with_model=*/false, *target_).ok());
   EXPECT_EQ(cv::norm(target_->ReadColour()->mat(), moved_relit.colour.mat(), cv::NORM_INF), 0.0);
+  // With the untextured pixels filled from the model, the textured ones are relit the same, on both draws.
+  for (const bool with_surface : {true, false}) {
+    DrawOptions filled = colour_only;
+    filled.write_depth = with_surface;
+    filled.write_ids = with_surface;
+    ASSERT_TRUE((*relit)->Draw(turned, follower, filled, /*fill_untextured_with_model=*/true, *target_).ok());
+    const Mask textured = *target_->ReadTexturedMask();
+    ASSERT_GT(textured.CountValid(), kWidth * kHeight / 4);
+    cv::Mat difference;
+    cv::absdiff(target_->ReadColour()->mat(), moved_relit.colour.mat(), difference);
+    difference.setTo(cv::Scalar::all(0), textured.mat() == 0);
+    EXPECT_EQ(cv::norm(difference, cv::NORM_INF), 0.0) << (with_surface ? "with depth and ids" : "colour only");
+  }
   RecordProperty("relight_ratio", std::to_string(ratio_sum / n));
   RecordProperty("relight_expected", std::to_string(expected));
   EXPECT_FALSE(AtlasRenderer::Create(Layout(scene, 0.01), scene, {}, {true, 0.0}).ok());
