@@ -149,8 +149,7 @@ int ServeClock(uint32_t domain) {
   auto server = ClockSyncServer::Create(*participant, site_clock);
   if (!server) return Fail(21, server.error());
   // Serves until it has answered kPings and then 2 s pass without a ping: the parent sends a ping
-  // again when its pong does not come (a pong written before this writer matched the parent's
-  // reader is lost).
+  // again when its pong does not come, and that one must be answered too.
   std::size_t answered = 0;
   const MonotonicTime deadline = MonotonicClock::now() + seconds(60);
   MonotonicTime last_ping = MonotonicClock::now();
@@ -176,9 +175,10 @@ TEST(TransportMultiprocess, ClockOffsetOfAnotherProcess) {
   auto client = ClockSyncClient::Create(*participant, 1, local_clock);
   ASSERT_TRUE(client.ok());
   ASSERT_TRUE(client->WaitForServer(seconds(60)).ok());
-  // A ping written while the server's reader has not yet matched this writer can be lost (both ends
-  // match each other independently), so a ping unanswered after a second is sent again, as the
-  // session's periodic pings are.
+  // A ping unanswered after a second is sent again, as the session's periodic pings are: a CI run once
+  // saw the first ping of this test go unanswered for 60 s after both ends had matched (Cyclone
+  // promises a reliable keep-all writer's samples to every reader it lists as matched, so the cause is
+  // not known), and one lost exchange must not fail the test.
   std::size_t samples = 0;
   const MonotonicTime deadline = MonotonicClock::now() + seconds(60);
   while (samples < static_cast<std::size_t>(kPings) && MonotonicClock::now() < deadline) {
