@@ -1028,7 +1028,6 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   }
   glBindTextureUnit(0, display_);
   const GlProgram* program = nullptr;
-  std::array<bool, kDrawVariants> cleared_colour_set{};
   const Eigen::Matrix4d clip_from_camera = ClipFromCamera(camera.model, camera.near_plane, camera.far_plane);
   const Rigid3 camera_from_world = camera.world_from_camera.Inverse();
   draw_order_.clear();
@@ -1062,10 +1061,7 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     if (wanted != program) {
       program = wanted;
       glUseProgram(program->id());
-      if (!cleared_colour_set[variant]) {
-        glUniform3f(program->Uniform("u_clear"), draw.clear_srgb.x(), draw.clear_srgb.y(), draw.clear_srgb.z());
-        cleared_colour_set[variant] = true;
-      }
+      glUniform3f(program->Uniform("u_clear"), draw.clear_srgb.x(), draw.clear_srgb.y(), draw.clear_srgb.z());
     }
     const Eigen::Matrix4d m = camera_from_part.ToMatrix();
     StoreMatrix(clip_from_camera * m, matrix);
