@@ -362,7 +362,9 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       op.frame_ms.push_back(record.presight_ms);
       PRESIGHT_ASSIGN_OR_RETURN(shown[3], target->ReadColour());
       PRESIGHT_ASSIGN_OR_RETURN(const Mask presight_textured, target->ReadTexturedMask());
+      PRESIGHT_ASSIGN_OR_RETURN(const Mask presight_seen, target->ReadSeenMask());
       PRESIGHT_ASSIGN_OR_RETURN(record.scores[3], Score(shown[3], truth.image, UntexturedFraction(presight_textured)));
+      record.scores[3].inferred_fraction = UntexturedFraction(presight_seen) - record.scores[3].untextured_fraction;
       if (op.newest >= 0) {
         const SiteImage& newest = images[op.newest];
         PRESIGHT_ASSIGN_OR_RETURN(const predict::BaselineImage d0,
@@ -393,6 +395,7 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
         sample.truth = truth.image;
         sample.methods = shown;
         sample.presight_textured = presight_textured;
+        sample.presight_seen = presight_seen;
         result.samples.push_back(std::move(sample));
       }
       op.result.frames.push_back(record);
@@ -414,11 +417,13 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
         }
         mean.ssim += s.ssim;
         mean.untextured_fraction += s.untextured_fraction;
+        mean.inferred_fraction += s.inferred_fraction;
       }
       const double n = static_cast<double>(std::max<std::size_t>(op.result.frames.size(), 1));
       mean.psnr_db = finite > 0 ? psnr_sum / finite : 0.0;
       mean.ssim /= n;
       mean.untextured_fraction /= n;
+      mean.inferred_fraction /= n;
       op.result.mean[m] = mean;
     }
     if (replay != nullptr && !replay->frame_ms.empty()) op.frame_ms = replay->frame_ms;

@@ -19,7 +19,9 @@
 //   truth     for each evaluated frame, the simulator's image from the display camera at t_p with the
 //             true robot state (no camera noise).
 //   methods   D0, D1, D2 (predict/baselines.h) and presight, each scored against the truth (PSNR and
-//             SSIM over all pixels; untextured fraction = pixels no image coloured).
+//             SSIM over all pixels; untextured fraction = pixels no image coloured; for presight, the
+//             inferred fraction = pixels coloured from seen points next to surface points no image saw,
+//             render::AtlasBakeOptions::infer_radius, counted apart from both).
 // Several round trips can be evaluated in one run: the site, its images and the truth are shared, and
 // each round trip has its own link and display.
 #pragma once
@@ -86,6 +88,7 @@ struct MethodScore {
   double psnr_db = 0.0;
   double ssim = 0.0;
   double untextured_fraction = 0.0;
+  double inferred_fraction = 0.0;  // presight only: textured, but not from what an image saw there
 };
 
 struct FrameRecord {
@@ -99,7 +102,8 @@ struct SampleFrame {
   double t_p = 0.0;
   Image truth;
   std::array<Image, kMethodCount> methods;
-  Mask presight_textured;  // the pixels of presight's frame that an image textured
+  Mask presight_textured;  // the pixels of presight's frame that an image textured (or inferred)
+  Mask presight_seen;      // of those, the ones an image saw (not inferred)
 };
 
 struct RoundTripResult {

@@ -20,7 +20,10 @@ nlohmann::json Number(double v) {
 }
 
 nlohmann::json ScoreJson(const MethodScore& s) {
-  return {{"psnr_db", Number(s.psnr_db)}, {"ssim", Number(s.ssim)}, {"untextured_fraction", s.untextured_fraction}};
+  return {{"psnr_db", Number(s.psnr_db)},
+          {"ssim", Number(s.ssim)},
+          {"untextured_fraction", s.untextured_fraction},
+          {"inferred_fraction", s.inferred_fraction}};
 }
 
 nlohmann::json ConfigJson(const SessionConfig& c) {
@@ -133,15 +136,25 @@ Status WriteSessionReport(const SessionResult& result, const std::filesystem::pa
         PRESIGHT_TRY(WriteImage((dir / file).string(), s.methods[static_cast<int>(m)]));
         row.push_back({file, MethodName(m)});
       }
-      // Where presight showed no image's texture (the model's own colour), in magenta.
+      // Where presight showed no image's texture (the model's own colour), in magenta; where it
+      // inferred one from seen points beside, in cyan.
       if (!s.presight_textured.empty()) {
         Image marked = s.methods[static_cast<int>(Method::kPresight)].Clone();
+        const double pixels = static_cast<double>(marked.width()) * marked.height();
+        double inferred = 0.0;
+        if (!s.presight_seen.empty()) {
+          cv::Mat guessed;
+          cv::bitwise_and(s.presight_textured.mat(), s.presight_seen.mat() == 0, guessed);
+          marked.mat().setTo(cv::Scalar(0, 255, 255), guessed);
+          inferred = static_cast<double>(cv::countNonZero(guessed)) / pixels;
+        }
         marked.mat().setTo(cv::Scalar(255, 0, 255), s.presight_textured.mat() == 0);
         const std::string file = stem + "_presight_untextured.png";
         PRESIGHT_TRY(WriteImage((dir / file).string(), marked));
-        row.push_back({file, StringPrintf("presight, untextured in magenta (%.1f %%)",
-                                          100.0 * (1.0 - static_cast<double>(s.presight_textured.CountValid()) /
-                                                             static_cast<double>(marked.width() * marked.height())))});
+        row.push_back(
+            {file, StringPrintf("presight, untextured in magenta (%.1f %%), inferred in cyan (%.1f %%)",
+                                100.0 * (1.0 - static_cast<double>(s.presight_textured.CountValid()) / pixels),
+                                100.0 * inferred)});
       }
       report.AddImages(row);
     }
@@ -152,11 +165,14 @@ Status WriteSessionReport(const SessionResult& result, const std::filesystem::pa
         const MethodScore& s = rt.mean[static_cast<int>(m)];
         rows.push_back({Fixed(rt.round_trip, 1), MethodName(m), Fixed(s.psnr_db, 2), Fixed(s.ssim, 4),
                         Fixed(100.0 * s.untextured_fraction, 2),
+                        m == Method::kPresight ? Fixed(100.0 * s.inferred_fraction, 2) : "",
                         m == Method::kPresight ? Fixed(rt.frame_ms_p50, 2) + " / " + Fixed(rt.frame_ms_p99, 2) : ""});
       }
     }
     report.AddHeading("Means");
-    report.AddTable({"round trip [s]", "method", "PSNR [dB]", "SSIM", "untextured [%]", "frame p50 / p99 [ms]"}, rows);
+    report.AddTable(
+        {"round trip [s]", "method", "PSNR [dB]", "SSIM", "untextured [%]", "inferred [%]", "frame p50 / p99 [ms]"},
+        rows);
 
     std::vector<SeriesPoint> psnr, ssim;
     for (const FrameRecord& f : main.frames) {

@@ -4,8 +4,8 @@
 //   {"config": {...}, "renderer": "...", "wall_seconds": s, "quad_ms_p50": ms,
 //    "round_trips": [{"round_trip_s": 1.0, "images_sent": n, "images_received": n, "images_lost": n,
 //                     "frame_ms_p50": ms, "frame_ms_p99": ms,
-//                     "methods": {"D0": {"psnr_db", "ssim", "untextured_fraction"}, "D1": .., "D2": ..,
-//                                 "presight": ..},
+//                     "methods": {"D0": {"psnr_db", "ssim", "untextured_fraction", "inferred_fraction"}, "D1": ..,
+//                                 "D2": .., "presight": ..},
 //                     "frames": [{"t_p", "image_age_s", "D0": {...}, ...}],
 //                     "accuracy": [{"time", "psnr_db", "ssim", "changed": [part ids]}]}],
 //    "pose_errors": [{"object", "translation_m", "rotation_deg"}], "events": ["..."]}
@@ -24,8 +24,8 @@ namespace presight::eval {
 // The metrics as JSON text (the layout above).
 std::string SessionMetricsJson(const SessionResult& result);
 
-// The table of `presight eval --json`: for each round trip and method, mean PSNR, SSIM and untextured
-// fraction, and the frame time p50/p99 for presight, as JSON text.
+// The table of `presight eval --json`: for each round trip and method, mean PSNR, SSIM, untextured and
+// inferred fractions, and the frame time p50/p99 for presight, as JSON text.
 std::string SessionTableJson(const SessionResult& result);
 
 // Writes metrics.json, report.html (with vendor/ scripts) and frames/*.png into `dir` (created).

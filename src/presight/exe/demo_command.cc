@@ -22,6 +22,7 @@
 #include "presight/exe/node_command.h"
 #include "presight/util/config.h"
 #include "presight/util/progress.h"
+#include "presight/util/text.h"
 
 namespace presight::exe {
 namespace {
@@ -125,18 +126,20 @@ void AddSessionOptions(CLI::App* app, SessionArguments& args) {
 }
 
 void PrintTable(const eval::SessionResult& result) {
-  std::printf("%8s %-9s %9s %8s %11s %16s\n", "RTT [s]", "method", "PSNR dB", "SSIM", "untextured", "frame p50/p99");
+  std::printf("%8s %-9s %9s %8s %11s %9s %16s\n", "RTT [s]", "method", "PSNR dB", "SSIM", "untextured", "inferred",
+              "frame p50/p99");
   for (const eval::RoundTripResult& rt : result.round_trips) {
     for (int m = 0; m < eval::kMethodCount; ++m) {
       const eval::MethodScore& s = rt.mean[m];
-      std::string frame;
+      std::string frame, inferred;
       if (m == static_cast<int>(eval::Method::kPresight)) {
+        inferred = StringPrintf("%.2f%%", 100.0 * s.inferred_fraction);
         frame =
             std::to_string(rt.frame_ms_p50).substr(0, 5) + "/" + std::to_string(rt.frame_ms_p99).substr(0, 5) + " ms";
       }
-      std::printf("%8.2f %-9s %9.2f %8.4f %10.2f%% %16s\n", rt.round_trip,
+      std::printf("%8.2f %-9s %9.2f %8.4f %10.2f%% %9s %16s\n", rt.round_trip,
                   eval::MethodName(static_cast<eval::Method>(m)), s.psnr_db, s.ssim, 100.0 * s.untextured_fraction,
-                  frame.c_str());
+                  inferred.c_str(), frame.c_str());
     }
   }
 }

@@ -28,6 +28,7 @@ Status AtlasMemoryOptions::Validate() const {
   render::AtlasBakeOptions bake;
   bake.older_weight = older_weight;
   bake.occluder_margin = occluder_margin;
+  bake.infer_radius = infer_radius;
   return bake.Validate();
 }
 
@@ -125,6 +126,7 @@ render::AtlasBakeOptions PredictiveDisplay::BakeOptions() const {
   bake.older_weight = options_.atlas.older_weight;
   bake.occluder_margin = options_.atlas.occluder_margin;
   bake.sharp_lookup = options_.atlas.sharp_bake;
+  bake.infer_radius = options_.atlas.infer_radius;
   return bake;
 }
 
@@ -311,11 +313,14 @@ Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
 
   if (predict_first) {
     PRESIGHT_ASSIGN_OR_RETURN(const Image prediction, source_target_->ReadColour());
-    PRESIGHT_ASSIGN_OR_RETURN(Mask valid, source_target_->ReadTexturedMask());
+    PRESIGHT_ASSIGN_OR_RETURN(const Mask textured, source_target_->ReadTexturedMask());
+    PRESIGHT_ASSIGN_OR_RETURN(const Mask seen, source_target_->ReadSeenMask());
     PRESIGHT_ASSIGN_OR_RETURN(const BaselineImage real, DelayedVideo(image.image, image.camera, source_view.model));
-    if (calibrate) CalibrateModelColours(prediction, real.image, real.valid, valid, part_ids);
+    // The gains are for the pixels that show the model's colour; the monitor judges what the images
+    // showed (an inferred pixel is a guess about a surface no camera saw, not a memory that went stale).
+    if (calibrate) CalibrateModelColours(prediction, real.image, real.valid, textured, part_ids);
     cv::Mat both;
-    cv::bitwise_and(valid.mat(), real.valid.mat(), both);
+    cv::bitwise_and(seen.mat(), real.valid.mat(), both);
     Mask scored(both);
     if (scored.CountValid() > 0) {
       PRESIGHT_ASSIGN_OR_RETURN(AccuracyReport report,

@@ -87,6 +87,9 @@ struct AtlasMemoryOptions {
   // (render::AtlasRelighting, from the local model's lamps; the cameras' gamma from its first camera).
   bool relight_moved_parts = true;
   bool sharp_bake = true;  // render::AtlasBakeOptions::sharp_lookup
+  // render::AtlasBakeOptions::infer_radius: a surface point no camera saw, next to ones seen on the
+  // same face, shows their colour (reported as inferred, kept out of the accuracy monitor's scores).
+  int infer_radius = 16;
 
   Status Validate() const;
 };

@@ -320,6 +320,7 @@ TEST_P(PredictiveDisplayTest, UnseenTexelsTakeTheBrightnessTheImagesShowedOfThei
     DisplayOptions options = Options();
     options.projective.fill_untextured_with_model = true;
     options.calibrate_model_colours = calibrate;
+    options.atlas.infer_radius = 0;  // the model's colour on every texel no image saw
     auto display = PredictiveDisplay::Create(scene_, options);
     ASSERT_TRUE(display.ok()) << display.error().message();
     ASSERT_TRUE((*display)->AddCommandedJoints(0.0, ArmAway()).ok());

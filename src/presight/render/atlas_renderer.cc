@@ -250,15 +250,43 @@ void main() {
 }
 )";
 constexpr const char* kResolveFragmentShader = R"(
-uniform sampler2D u_accumulation;
+uniform sampler2D u_accumulation;  // alpha: sum of weights, -1 outside the charts
 uniform sampler2D u_model_fill;
 uniform usampler2D u_redirect;
+uniform int u_infer_radius;  // [texels] AtlasBakeOptions::infer_radius
 layout(location = 0) out vec4 o_colour;
+const ivec2 kDirections[8] = ivec2[8](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1), ivec2(1, 1),
+                                      ivec2(-1, 1), ivec2(1, -1), ivec2(-1, -1));
 void main() {
   ivec2 at = ivec2(texelFetch(u_redirect, ivec2(gl_FragCoord.xy), 0).xy);
   vec4 sum = texelFetch(u_accumulation, at, 0);
-  vec3 fill = texelFetch(u_model_fill, at, 0).rgb;
-  o_colour = sum.a > 0.0 ? vec4(clamp(sum.rgb / sum.a, 0.0, 1.0), 1.0) : vec4(fill, 0.0);
+  if (sum.a > 0.0) {
+    o_colour = vec4(clamp(sum.rgb / sum.a, 0.0, 1.0), 1.0);
+    return;
+  }
+  // A chart texel no image saw: the nearest seen texels of its chart (a triangle: convex, so a straight
+  // walk leaves it once, into the gutter) along 8 directions, weighted by 1 / distance.
+  vec3 inferred = vec3(0.0);
+  float weight = 0.0;
+  if (sum.a == 0.0) {
+    ivec2 size = textureSize(u_accumulation, 0);
+    for (int d = 0; d < 8; ++d) {
+      ivec2 q = at;
+      for (int s = 1; s <= u_infer_radius; ++s) {
+        q += kDirections[d];
+        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) break;
+        vec4 v = texelFetch(u_accumulation, q, 0);
+        if (v.a < 0.0) break;
+        if (v.a > 0.0) {
+          float w = 1.0 / (float(s) * (d < 4 ? 1.0 : 1.41421356));
+          inferred += w * clamp(v.rgb / v.a, 0.0, 1.0);
+          weight += w;
+          break;
+        }
+      }
+    }
+  }
+  o_colour = weight > 0.0 ? vec4(inferred / weight, 0.5) : vec4(texelFetch(u_model_fill, at, 0).rgb, 0.0);
 }
 )";
 
@@ -352,10 +380,14 @@ void main() {
 #if RELIGHT
   t.rgb *= v_relight;
 #endif
-  // Alpha: 1 where an image textured the pixel (RenderTarget::ReadTexturedMask), as the weight.
-  float textured = t.a > 0.0 ? 1.0 : 0.0;
+  // Alpha: 1 where mostly texels an image saw (alpha 1) contribute, 1/2 where inferred texels (alpha
+  // 1/2) or a seen texel's smaller share do, 0 where only texels that hold the model's colour do
+  // (RenderTarget::ReadSeenMask, ReadTexturedMask).
+  float textured = t.a > 0.75 ? 1.0 : (t.a > 0.0 ? 0.5 : 0.0);
 #if FILL_WITH_MODEL
-  o_colour = vec4(clamp(t.rgb * mix(u_fill_gain, vec3(1.0), t.a), 0.0, 1.0), textured);
+  // The gain is for the model's colour: the share of texels with alpha 0 (exactly so for a mix of one
+  // kind of texel with another).
+  o_colour = vec4(clamp(t.rgb * mix(u_fill_gain, vec3(1.0), min(2.0 * t.a, 1.0)), 0.0, 1.0), textured);
 #else
   o_colour = vec4(t.a > 0.0 ? t.rgb : u_clear, textured);
 #endif
@@ -461,6 +493,10 @@ Status AtlasBakeOptions::Validate() const {
     return Error(ErrorCode::kInvalidArgument,
                  "atlas: older_weight = " + FormatShortest(older_weight) + " must be in (0, 1]");
   }
+  if (infer_radius < 0 || infer_radius > 64) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "atlas: infer_radius = " + std::to_string(infer_radius) + " must be in 0..64");
+  }
   return OkStatus();
 }
 
@@ -535,8 +571,6 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   PRESIGHT_ASSIGN_OR_RETURN(r->accumulation_framebuffer_, MakeFramebuffer(r->accumulation_, "atlas accumulation"));
   PRESIGHT_ASSIGN_OR_RETURN(r->display_framebuffer_, MakeFramebuffer(r->display_, "display atlas"));
   PRESIGHT_ASSIGN_OR_RETURN(const unsigned fill_framebuffer, MakeFramebuffer(r->model_fill_, "atlas model fill"));
-  const GLfloat nothing[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-  glClearNamedFramebufferfv(r->accumulation_framebuffer_, GL_COLOR, 0, nothing);
 
   // The model view in texture space, with alpha 1 on every texel a chart covers.
   {
@@ -661,7 +695,8 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
     r->charts_ += mesh.triangle_count();
     r->resolve_rects_[layout.part_id] = std::make_shared<const model::TriangleMesh>(std::move(rects));
   }
-  PRESIGHT_TRY(r->Resolve());
+  r->ClearAccumulation();
+  PRESIGHT_TRY(r->Resolve(0));
   return r;
 }
 
@@ -725,31 +760,59 @@ void AtlasRenderer::SetRelighting(const GlProgram& program, int part_id, const R
   glUniformMatrix4fv(program.Uniform("u_world_from_reference"), 1, GL_FALSE, matrix);
 }
 
+void AtlasRenderer::ClearAccumulation() {
+  const GLfloat outside[4] = {0.0f, 0.0f, 0.0f, -1.0f};
+  glClearNamedFramebufferfv(accumulation_framebuffer_, GL_COLOR, 0, outside);
+  BeginTextureSpace(accumulation_framebuffer_, atlas_.width, atlas_.height);
+  glUseProgram(clear_program_.id());
+  for (const photometry::AtlasPartLayout& layout : atlas_.parts) {
+    const MeshBuffers& buffers = cache_.Mesh(layout.mesh);
+    glBindVertexArray(buffers.vertex_array);
+    glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
+  }
+  glBindVertexArray(0);
+}
+
 void AtlasRenderer::ForgetAll() {
-  const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-  glClearNamedFramebufferfv(accumulation_framebuffer_, GL_COLOR, 0, zero);
-  (void)Resolve();
+  ClearAccumulation();
+  (void)Resolve(0);  // nothing is seen, so nothing can be inferred
 }
 
 void AtlasRenderer::Forget(const std::vector<int>& part_ids) {
   BeginTextureSpace(accumulation_framebuffer_, atlas_.width, atlas_.height);
   glUseProgram(clear_program_.id());
-  bool any = false;
+  std::vector<std::pair<int, int>> all;
+  std::vector<const photometry::AtlasPartLayout*> forgotten;
   for (int id : part_ids) {
     const photometry::AtlasPartLayout* layout = atlas_.Find(id);
     if (layout == nullptr) continue;
     const MeshBuffers& buffers = cache_.Mesh(layout->mesh);
     glBindVertexArray(buffers.vertex_array);
     glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
-    any = true;
+    forgotten.push_back(layout);
+  }
+  // Only these parts' texels change, and none of their charts holds a seen texel to infer from (the
+  // rectangles reach a texel into neighbouring charts: an inferred texel there shows the model's colour
+  // until its chart is baked again).
+  BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
+  glUseProgram(resolve_rects_program_.id());
+  glProgramUniform1i(resolve_rects_program_.id(), resolve_rects_program_.Uniform("u_infer_radius"), 0);
+  glBindTextureUnit(0, accumulation_);
+  glBindTextureUnit(1, model_fill_);
+  glBindTextureUnit(2, redirect_);
+  for (const photometry::AtlasPartLayout* layout : forgotten) {
+    const MeshBuffers& buffers = cache_.Mesh(resolve_rects_.at(layout->part_id));
+    glBindVertexArray(buffers.vertex_array);
+    all.assign(1, {0, layout->mesh->triangle_count()});
+    MultiDraw(all, 6);
   }
   glBindVertexArray(0);
-  if (any) (void)Resolve();
 }
 
-Status AtlasRenderer::Resolve() {
+Status AtlasRenderer::Resolve(int infer_radius) {
   BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
   glUseProgram(resolve_program_.id());
+  glProgramUniform1i(resolve_program_.id(), resolve_program_.Uniform("u_infer_radius"), infer_radius);
   glBindTextureUnit(0, accumulation_);
   glBindTextureUnit(1, model_fill_);
   glBindTextureUnit(2, redirect_);
@@ -911,6 +974,8 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
     // Only the texels the drawn charts can change.
     BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
     glUseProgram(resolve_rects_program_.id());
+    glProgramUniform1i(resolve_rects_program_.id(), resolve_rects_program_.Uniform("u_infer_radius"),
+                       options.infer_radius);
     glBindTextureUnit(0, accumulation_);
     glBindTextureUnit(1, model_fill_);
     glBindTextureUnit(2, redirect_);
@@ -921,7 +986,7 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
     }
     glBindVertexArray(0);
   } else {
-    PRESIGHT_TRY(Resolve());
+    PRESIGHT_TRY(Resolve(options.infer_radius));
   }
   ++bakes_;
   return OkStatus();
@@ -1121,7 +1186,7 @@ Result<std::pair<Image, Mask>> AtlasRenderer::ReadAtlas() const {
   cv::mixChannels(&rgba, 1, &rgb, 1, from_to, 3);
   cv::Mat alpha;
   cv::extractChannel(rgba, alpha, 3);
-  Mask textured(cv::Mat(alpha > 127));
+  Mask textured(cv::Mat(alpha > 191));  // seen (1), not inferred (1/2)
   return std::make_pair(std::move(colour), std::move(textured));
 }
 

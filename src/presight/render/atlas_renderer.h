@@ -8,7 +8,8 @@
 //   - the display atlas (RGBA8): the normalised colour sum(w c) / sum(w) (sRGB-encoded values, blended
 //     as stored, like the projective path of scene_renderer.h) with alpha 1 where an image textured the
 //     texel, and the model's own colour (the model view of the reference snapshot given to Create) with
-//     alpha 0 where none did.
+//     alpha 0 where none did; with AtlasBakeOptions::infer_radius, an unseen texel near seen texels of
+//     its own chart holds their colour with alpha 1/2 (inferred).
 // Gutter texels (outside every chart) are filled from the nearest chart texel within three texels, so
 // bilinear lookups at chart edges do not bleed in black.
 //
@@ -35,7 +36,10 @@
 //
 // Draw: the model at t_p, every part with its atlas mesh and one bilinear lookup in the display atlas.
 // The target's weight channel holds the lookup's alpha (> 0: textured from an image, 0: never seen);
-// untextured pixels show the model's colour (fill_untextured_with_model) or the clear colour. Parts the
+// untextured pixels show the model's colour (fill_untextured_with_model) or the clear colour. The
+// colour's alpha classifies the pixel (RenderTarget::ReadTexturedMask, ReadSeenMask): 1 where the
+// lookup's alpha is above 3/4 (mostly texels an image saw), 1/2 where it is above 0 (inferred texels,
+// or a seen texel's share at the edge of an unseen region), 0 where neither contributes. Parts the
 // atlas does not hold (or whose mesh differs from the one it was built from) are drawn in their
 // material's constant colour, untextured.
 //
@@ -78,9 +82,15 @@ struct AtlasBakeOptions {
   // inside its view and facing it) and resolve only the texels they reach. false draws every chart of a
   // part in view and resolves the whole atlas; the baked result is the same.
   bool cull_charts = true;
+  // [texels] A chart texel no image saw takes the colour of the seen texels of its own chart (its own
+  // triangle, so the same planar surface) that are nearest along the 8 axis and diagonal directions
+  // within this distance, weighted by 1 / distance: an inferred texel (alpha 1/2 in the display atlas,
+  // drawn as a colour from the images but reported apart from them). 0: no inference; a texel with no
+  // seen texel of its chart that near keeps the model's colour.
+  int infer_radius = 0;
 
   // kInvalidArgument naming the field: negative or non-finite tolerances, min_cos_angle outside [0, 1],
-  // occluder_margin outside 0..4, older_weight outside (0, 1].
+  // occluder_margin outside 0..4, older_weight outside (0, 1], infer_radius outside 0..64.
   Status Validate() const;
 };
 
@@ -157,8 +167,11 @@ class AtlasRenderer {
 
  private:
   AtlasRenderer() = default;
-  // Resolves the whole display atlas.
-  Status Resolve();
+  // Resolves the whole display atlas (inferring with `infer_radius`).
+  Status Resolve(int infer_radius);
+  // Zeroes the accumulation of every chart texel and marks the texels outside the charts (alpha -1:
+  // where the resolve's inference stops).
+  void ClearAccumulation();
   // The runs [first, first + count) of a part's atlas triangles that a pinhole camera (camera_from_part,
   // `view`) can see, into runs_: in front of the near plane and inside the view, and with `facing` also
   // turned towards it by their interpolated normals (the bake's test).

@@ -230,6 +230,93 @@ TEST_F(AtlasRendererTest, ASurfaceHiddenAtCaptureReceivesNothingFromItsOccluder)
   }
 }
 
+// With inference, the wall the box hid takes the colour of the wall seen beside it, on the same
+// triangles: drawn as textured but not as seen, never in the box's red; a part no image saw any of
+// (a tile behind the box) stays untextured although its charts lie beside seen ones in the atlas.
+TEST_F(AtlasRendererTest, AnUnseenTexelIsInferredFromSeenTexelsOfItsOwnChart) {
+  model::SceneSnapshot with_box = Scene(true);
+  constexpr int kTileId = 3;
+  model::PosedPart tile;
+  tile.part_id = kTileId;
+  tile.mesh = std::make_shared<const model::TriangleMesh>(model::MakePlane(0.2, 0.2));
+  tile.material = 0;
+  tile.world_from_part = Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(-std::numbers::pi / 2, Eigen::Vector3d::UnitY())),
+                                Eigen::Vector3d(1.95, 0.0, 0.0));
+  with_box.parts.push_back(tile);
+  // A smoother wall (the texture over 8 m): what is beside the hidden wall says something about it.
+  std::vector<model::Material> materials = *with_box.materials;
+  materials[0].uv_scale = 0.125f;
+  with_box.materials = std::make_shared<const std::vector<model::Material>>(std::move(materials));
+  model::SceneSnapshot without_box = with_box;
+  without_box.parts.erase(without_box.parts.begin() + 1);  // the box
+  const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+  const auto [photo, ids_then] = Photograph(with_box, camera);
+  const auto [truth, ids_now] = Photograph(without_box, camera);
+  int seen_texels_without_inference = -1;
+  for (const int radius : {0, 48}) {
+    SCOPED_TRACE("infer_radius " + std::to_string(radius));
+    auto atlas = AtlasRenderer::Create(Layout(with_box, 0.01), with_box);
+    ASSERT_TRUE(atlas.ok()) << atlas.error().message();
+    AtlasBakeOptions bake;
+    bake.infer_radius = radius;
+    ASSERT_TRUE((*atlas)->Bake(Source(photo, camera), with_box, bake).ok());
+    const Drawn drawn = Draw(**atlas, without_box, camera);
+    const Mask seen = *target_->ReadSeenMask();
+    int hidden_wall = 0, hidden_seen = 0, inferred = 0, red = 0, tile_pixels = 0, tile_textured = 0;
+    cv::Mat inferred_mask(kHeight, kWidth, CV_8U, cv::Scalar(0));
+    for (int y = 0; y < kHeight; ++y)
+      for (int x = 0; x < kWidth; ++x) {
+        const cv::Vec3b c = drawn.colour.mat().at<cv::Vec3b>(y, x);
+        if (drawn.textured.IsValid(x, y)) red += c[0] > 150 && c[1] < 60 && c[2] < 60;
+        if (seen.IsValid(x, y)) {
+          EXPECT_TRUE(drawn.textured.IsValid(x, y));
+        }
+        const int now = ids_now.mat().at<int32_t>(y, x);
+        if (now == kTileId) {
+          ++tile_pixels;
+          tile_textured += drawn.textured.IsValid(x, y);
+        }
+        if (ids_then.mat().at<int32_t>(y, x) != kBoxId || now != kWallId) continue;
+        ++hidden_wall;
+        hidden_seen += seen.IsValid(x, y);
+        if (drawn.textured.IsValid(x, y) && !seen.IsValid(x, y)) {
+          ++inferred;
+          inferred_mask.at<uint8_t>(y, x) = 255;
+        }
+      }
+    ASSERT_GT(hidden_wall, 300);
+    ASSERT_GT(tile_pixels, 200);
+    EXPECT_EQ(red, 0);
+    EXPECT_LT(hidden_seen, hidden_wall / 10);
+    // The tile: hidden at t_r, its own charts hold no seen texel.
+    EXPECT_LT(tile_textured, tile_pixels / 10);
+    // The atlas's own mask holds the seen texels only: the same with and without inference.
+    const int seen_texels = (*atlas)->ReadAtlas()->second.CountValid();
+    EXPECT_GT(seen_texels, 0);
+    if (radius == 0) {
+      EXPECT_EQ(inferred, 0);
+      seen_texels_without_inference = seen_texels;
+      continue;
+    }
+    EXPECT_EQ(seen_texels, seen_texels_without_inference);
+    // The box hid 0.6 m of wall; the wall's triangles are split to 0.25 m, so some lie wholly in its
+    // shadow (nothing to infer from) and the rest within reach of their seen part.
+    EXPECT_GT(inferred, hidden_wall / 2);
+    // The colour is the wall's nearby colour: closer to what was there than the wall's mean colour.
+    const Mask scored(inferred_mask);
+    const auto psnr = Psnr(drawn.colour, truth, &scored);
+    ASSERT_TRUE(psnr.ok());
+    const cv::Scalar wall_mean = cv::mean(truth.mat(), ids_now.mat() == kWallId);
+    Image flat = truth.Clone();
+    flat.mat().setTo(wall_mean);
+    const auto flat_psnr = Psnr(flat, truth, &scored);
+    ASSERT_TRUE(flat_psnr.ok());
+    EXPECT_GT(*psnr, *flat_psnr + 5.0);
+    RecordProperty("inferred_psnr_db", std::to_string(*psnr));
+    RecordProperty("mean_colour_psnr_db", std::to_string(*flat_psnr));
+  }
+}
+
 // A colour-only draw (what an operator's screen needs) still tells which pixels an image textured:
 // the colour's alpha, the same pixels as the weight of a draw that writes it, and the same colour.
 TEST_F(AtlasRendererTest, AColourOnlyDrawStillTellsTheTexturedPixels) {

@@ -140,12 +140,19 @@ Result<Image> RenderTarget::ReadTextureWeight() const {
   return ReadChannel(1, 1, false);
 }
 
-Result<Mask> RenderTarget::ReadTexturedMask() const {
+Result<Mask> RenderTarget::ReadAlphaAbove(int threshold) const {
   cv::Mat rgba(height_, width_, CV_8UC4);
   PRESIGHT_TRY(ReadColourBytes(GL_RGBA, rgba, "textured mask"));
   cv::Mat alpha;
   cv::extractChannel(rgba, alpha, 3);
-  return Mask(cv::Mat(alpha > 127));
+  return Mask(cv::Mat(alpha > threshold));
+}
+
+Result<Mask> RenderTarget::ReadTexturedMask() const {
+  return ReadAlphaAbove(63);
+}
+Result<Mask> RenderTarget::ReadSeenMask() const {
+  return ReadAlphaAbove(191);
 }
 
 Result<Image> RenderTarget::ReadPartIds() const {

@@ -85,9 +85,11 @@ class RenderTarget {
   Result<Image> ReadDepth() const;
   // Projective texture weight as kFloat32 (0 = untextured).
   Result<Image> ReadTextureWeight() const;
-  // The pixels an image textured (colour alpha 1): those of weight > 0 after a draw that wrote the
-  // weight, and current after a colour-only draw too.
+  // The pixels an image textured (colour alpha 1/2 or 1): those of weight > 0 after a draw that wrote
+  // the weight, and current after a colour-only draw too. They include the atlas draw's inferred pixels
+  // (alpha 1/2, atlas_renderer.h); ReadSeenMask leaves those out (alpha 1 only).
   Result<Mask> ReadTexturedMask() const;
+  Result<Mask> ReadSeenMask() const;
   // Part ids as kLabel32 (0 = nothing).
   Result<Image> ReadPartIds() const;
   // Packed face ids as kLabel32 (0 = nothing; DecodeFaceId).
@@ -99,6 +101,7 @@ class RenderTarget {
   // Reads the colour attachment as 8-bit `format` (GLenum: GL_RGB, GL_RGBA) into `into` (allocated,
   // width x height, its row stride honoured); `what` names it in the error.
   Status ReadColourBytes(unsigned format, cv::Mat& into, const char* what) const;
+  Result<Mask> ReadAlphaAbove(int threshold) const;
 
   int width_ = 0;
   int height_ = 0;
