@@ -388,7 +388,9 @@ int main(int argc, char** argv) {
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - bake_start).count();
   // Bakes with the charts culled on the CPU (the default) and, interleaved, with every chart of every part
   // in view drawn and the whole atlas resolved (the same result).
-  std::vector<double> bake_ms, bake_all_ms, bake_spline_ms;
+  std::vector<double> bake_ms, bake_all_ms, bake_spline_ms, bake_inferred_ms;
+  render::AtlasBakeOptions inferred;
+  inferred.infer_radius = 16;  // predict::AtlasMemoryOptions' default
   render::AtlasBakeOptions all_charts;
   all_charts.cull_charts = false;
   render::AtlasBakeOptions spline;
@@ -409,7 +411,13 @@ int main(int argc, char** argv) {
     glFinish();
     bake_spline_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    start = std::chrono::steady_clock::now();
+    failed |= !atlas.Bake(source, then, inferred).ok();
+    glFinish();
+    bake_inferred_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
+  const Timing bake_inferred = Summarize(bake_inferred_ms);
   const Timing bake_spline = Summarize(bake_spline_ms);
   const Timing bake = Summarize(bake_ms);
   const Timing bake_all = Summarize(bake_all_ms);
@@ -555,6 +563,8 @@ int main(int argc, char** argv) {
       bake.p50, stats.charts_baked, stats.charts, bake_all.p50, charts_all, bake_all.p50 / bake.p50);
   std::printf("bake one image with the spline lookup: %.1f ms p50 (%.2fx the bilinear)\n", bake_spline.p50,
               bake_spline.p50 / bake.p50);
+  std::printf("bake one image inferring unseen texels within 16 texels: %.1f ms p50 (%.2fx without)\n",
+              bake_inferred.p50, bake_inferred.p50 / bake.p50);
   std::printf(
       "ratio atlas / quad (p50): %.2f (display: %.2f, colour only: %.2f); projective display / atlas display: "
       "%.1f\n",

@@ -65,6 +65,7 @@ struct Operator {
   double newest_right = -1.0;                   // [s] t_r of the newest right image received
   RoundTripResult result;
   std::vector<double> frame_ms;
+  std::vector<double> receive_ms;
 };
 
 }  // namespace
@@ -315,7 +316,10 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
         received.camera = image.camera;
         received.world_from_camera = image.world_from_camera;
         received.joints = image.joints;
+        const Stopwatch receive;
         PRESIGHT_ASSIGN_OR_RETURN(const predict::ReceiveResult got, op.display->Receive(received));
+        render::FinishGpu();
+        op.receive_ms.push_back(1e3 * receive.ElapsedSeconds());
         if (got.accuracy) op.result.accuracy.push_back(*got.accuracy);
         if (from_right) {
           op.newest_right = image.time;
@@ -433,6 +437,8 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
     }
     op.result.frame_ms_p50 = Percentile(op.frame_ms, 0.5);
     op.result.frame_ms_p99 = Percentile(op.frame_ms, 0.99);
+    op.result.receive_ms_p50 = Percentile(op.receive_ms, 0.5);
+    op.result.receive_ms_p99 = Percentile(op.receive_ms, 0.99);
     result.round_trips.push_back(std::move(op.result));
   }
 

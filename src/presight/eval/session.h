@@ -112,6 +112,10 @@ struct RoundTripResult {
   std::array<MethodScore, kMethodCount> mean;  // over frames
   double frame_ms_p50 = 0.0;
   double frame_ms_p99 = 0.0;
+  // The display's work per arriving image (PredictiveDisplay::Receive: the monitor's prediction and the
+  // bake), GPU finished; an operator's station does it between frames.
+  double receive_ms_p50 = 0.0;
+  double receive_ms_p99 = 0.0;
   std::vector<predict::AccuracyReport> accuracy;  // one per image the display received (after the first)
   int images_sent = 0;
   int images_received = 0;

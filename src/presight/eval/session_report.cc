@@ -68,6 +68,8 @@ std::string SessionMetricsJson(const SessionResult& result) {
     j["images_lost"] = rt.images_lost;
     j["frame_ms_p50"] = rt.frame_ms_p50;
     j["frame_ms_p99"] = rt.frame_ms_p99;
+    j["receive_ms_p50"] = rt.receive_ms_p50;
+    j["receive_ms_p99"] = rt.receive_ms_p99;
     for (Method m : kMethods) j["methods"][MethodName(m)] = ScoreJson(rt.mean[static_cast<int>(m)]);
     nlohmann::json frames = nlohmann::json::array();
     for (const FrameRecord& f : rt.frames) {
@@ -102,6 +104,8 @@ std::string SessionTableJson(const SessionResult& result) {
     for (Method m : kMethods) row["methods"][MethodName(m)] = ScoreJson(rt.mean[static_cast<int>(m)]);
     row["methods"]["presight"]["frame_ms_p50"] = rt.frame_ms_p50;
     row["methods"]["presight"]["frame_ms_p99"] = rt.frame_ms_p99;
+    row["methods"]["presight"]["receive_ms_p50"] = rt.receive_ms_p50;
+    row["methods"]["presight"]["receive_ms_p99"] = rt.receive_ms_p99;
     table.push_back(row);
   }
   return nlohmann::json({{"delays", table}, {"quad_ms_p50", result.quad_ms_p50}}).dump(2) + "\n";

@@ -3,7 +3,7 @@
 // metrics.json:
 //   {"config": {...}, "renderer": "...", "wall_seconds": s, "quad_ms_p50": ms,
 //    "round_trips": [{"round_trip_s": 1.0, "images_sent": n, "images_received": n, "images_lost": n,
-//                     "frame_ms_p50": ms, "frame_ms_p99": ms,
+//                     "frame_ms_p50": ms, "frame_ms_p99": ms, "receive_ms_p50": ms, "receive_ms_p99": ms,
 //                     "methods": {"D0": {"psnr_db", "ssim", "untextured_fraction", "inferred_fraction"}, "D1": ..,
 //                                 "D2": .., "presight": ..},
 //                     "frames": [{"t_p", "image_age_s", "D0": {...}, ...}],

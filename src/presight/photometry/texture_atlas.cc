@@ -188,6 +188,7 @@ Result<TextureAtlas> BuildTextureAtlas(const std::vector<AtlasPart>& parts, cons
     }
     if (height <= options.max_size) {
       atlas.width = width;
+      atlas.gutter = options.gutter;
       atlas.height = std::max(height, 1);
       atlas.occupancy = static_cast<double>(area) / (static_cast<double>(atlas.width) * atlas.height);
       break;

@@ -60,6 +60,7 @@ struct TextureAtlas {
   int width = 0;
   int height = 0;
   double scale = 1.0;  // texel sizes were multiplied by this to fit
+  int gutter = 0;      // AtlasOptions::gutter: at least 2 gutter + 1 free texels lie between two charts
   std::vector<AtlasPartLayout> parts;
   std::map<int, int> index_of_part;  // part_id -> index into parts
 

@@ -253,40 +253,80 @@ constexpr const char* kResolveFragmentShader = R"(
 uniform sampler2D u_accumulation;  // alpha: sum of weights, -1 outside the charts
 uniform sampler2D u_model_fill;
 uniform usampler2D u_redirect;
-uniform int u_infer_radius;  // [texels] AtlasBakeOptions::infer_radius
 layout(location = 0) out vec4 o_colour;
+void main() {
+  ivec2 at = ivec2(texelFetch(u_redirect, ivec2(gl_FragCoord.xy), 0).xy);
+  vec4 sum = texelFetch(u_accumulation, at, 0);
+  vec3 fill = texelFetch(u_model_fill, at, 0).rgb;
+  o_colour = sum.a > 0.0 ? vec4(clamp(sum.rgb / sum.a, 0.0, 1.0), 1.0) : vec4(fill, 0.0);
+}
+)";
+
+// Inference (AtlasBakeOptions::infer_radius), a pass after the resolve over the same texels (so that the
+// resolve stays three lookups, and radius 0 costs nothing): only chart texels no image saw go on past
+// the first two lookups. On llvmpipe its cost grows with the number of such texels in the baked charts'
+// rectangles (docs/benchmarks.md); a walk that stops at its first hit costs less there than the same
+// walk unrolled into straight-line code.
+constexpr const char* kInferFragmentShader = R"(
+uniform sampler2D u_accumulation;  // alpha: sum of weights, -1 outside the charts
+uniform usampler2D u_redirect;
+uniform int u_infer_radius;  // [texels] AtlasBakeOptions::infer_radius
+// Beyond the first texels the walk strides: at most 2 gutter + 1, so that it cannot step over the free
+// texels between two charts.
+uniform int u_infer_stride;
+layout(location = 0) out vec4 o_colour;
+// The accumulation at q; outside the atlas, as outside the charts.
+vec4 Accumulated(ivec2 q, ivec2 size) {
+  return any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size)) ? vec4(0.0, 0.0, 0.0, -1.0)
+                                                                       : texelFetch(u_accumulation, q, 0);
+}
 const ivec2 kDirections[8] = ivec2[8](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1), ivec2(1, 1),
                                       ivec2(-1, 1), ivec2(1, -1), ivec2(-1, -1));
 void main() {
   ivec2 at = ivec2(texelFetch(u_redirect, ivec2(gl_FragCoord.xy), 0).xy);
   vec4 sum = texelFetch(u_accumulation, at, 0);
-  if (sum.a > 0.0) {
-    o_colour = vec4(clamp(sum.rgb / sum.a, 0.0, 1.0), 1.0);
-    return;
-  }
+  if (sum.a != 0.0) discard;  // seen (or outside the charts): the resolve's colour stands
   // A chart texel no image saw: the nearest seen texels of its chart (a triangle: convex, so a straight
   // walk leaves it once, into the gutter) along 8 directions, weighted by 1 / distance.
   vec3 inferred = vec3(0.0);
   float weight = 0.0;
-  if (sum.a == 0.0) {
-    ivec2 size = textureSize(u_accumulation, 0);
-    for (int d = 0; d < 8; ++d) {
-      ivec2 q = at;
-      for (int s = 1; s <= u_infer_radius; ++s) {
-        q += kDirections[d];
-        if (any(lessThan(q, ivec2(0))) || any(greaterThanEqual(q, size))) break;
-        vec4 v = texelFetch(u_accumulation, q, 0);
-        if (v.a < 0.0) break;
-        if (v.a > 0.0) {
-          float w = 1.0 / (float(s) * (d < 4 ? 1.0 : 1.41421356));
-          inferred += w * clamp(v.rgb / v.a, 0.0, 1.0);
-          weight += w;
-          break;
-        }
-      }
+  ivec2 size = textureSize(u_accumulation, 0);
+  for (int d = 0; d < 8; ++d) {
+    ivec2 step = kDirections[d];
+    int previous = 0;  // the last step that found an unseen texel of the chart
+    int s = 1;
+    vec4 v = vec4(0.0);
+    for (; s <= u_infer_radius; s += (s < 2 ? 1 : u_infer_stride)) {
+      v = Accumulated(at + s * step, size);
+      if (v.a != 0.0) break;
+      previous = s;
+    }
+    if (v.a == 0.0) continue;  // unseen as far as the walk went
+    // Off the chart or seen at s: the first texel that is either lies in (previous, s], at most 3
+    // texels back (looked up after the walk: llvmpipe runs a loop's body for a whole group of pixels on
+    // every turn any of them takes).
+    int hit = s;
+    vec4 c3 = s - 3 > previous ? Accumulated(at + (s - 3) * step, size) : vec4(0.0);
+    vec4 c2 = s - 2 > previous ? Accumulated(at + (s - 2) * step, size) : vec4(0.0);
+    vec4 c1 = s - 1 > previous ? Accumulated(at + (s - 1) * step, size) : vec4(0.0);
+    if (c3.a != 0.0) {
+      v = c3;
+      hit = s - 3;
+    } else if (c2.a != 0.0) {
+      v = c2;
+      hit = s - 2;
+    } else if (c1.a != 0.0) {
+      v = c1;
+      hit = s - 1;
+    }
+    if (v.a > 0.0) {
+      float w = 1.0 / (float(hit) * (d < 4 ? 1.0 : 1.41421356));
+      inferred += w * clamp(v.rgb / v.a, 0.0, 1.0);
+      weight += w;
     }
   }
-  o_colour = weight > 0.0 ? vec4(inferred / weight, 0.5) : vec4(texelFetch(u_model_fill, at, 0).rgb, 0.0);
+  if (weight == 0.0) discard;  // nothing seen near: the model's colour stands
+  o_colour = vec4(inferred / weight, 0.5);
 }
 )";
 
@@ -538,6 +578,10 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
       r->resolve_program_, GlProgram::Build("atlas resolve", version, kFullScreenVertexShader, kResolveFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->resolve_rects_program_, GlProgram::Build("atlas resolve (charts)", version,
                                                                         kRectVertexShader, kResolveFragmentShader));
+  PRESIGHT_ASSIGN_OR_RETURN(
+      r->infer_program_, GlProgram::Build("atlas inference", version, kFullScreenVertexShader, kInferFragmentShader));
+  PRESIGHT_ASSIGN_OR_RETURN(r->infer_rects_program_, GlProgram::Build("atlas inference (charts)", version,
+                                                                      kRectVertexShader, kInferFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->depth_program_,
                             GlProgram::Build("atlas visibility", version, kDepthVertexShader, kDepthFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(const GlProgram fill_program,
@@ -553,6 +597,12 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   glProgramUniform1i(resolve_rects.id(), resolve_rects.Uniform("u_accumulation"), 0);
   glProgramUniform1i(resolve_rects.id(), resolve_rects.Uniform("u_model_fill"), 1);
   glProgramUniform1i(resolve_rects.id(), resolve_rects.Uniform("u_redirect"), 2);
+  const int stride = std::clamp(2 * r->atlas_.gutter + 1, 1, 4);
+  for (const GlProgram* infer : {&r->infer_program_, &r->infer_rects_program_}) {
+    glProgramUniform1i(infer->id(), infer->Uniform("u_accumulation"), 0);
+    glProgramUniform1i(infer->id(), infer->Uniform("u_redirect"), 2);
+    glProgramUniform1i(infer->id(), infer->Uniform("u_infer_stride"), stride);
+  }
   glCreateVertexArrays(1, &r->empty_vertex_array_);
   if (relighting.enabled) {
     r->irradiance_ = photometry::IrradianceModel::FromSnapshot(reference);
@@ -796,7 +846,6 @@ void AtlasRenderer::Forget(const std::vector<int>& part_ids) {
   // until its chart is baked again).
   BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
   glUseProgram(resolve_rects_program_.id());
-  glProgramUniform1i(resolve_rects_program_.id(), resolve_rects_program_.Uniform("u_infer_radius"), 0);
   glBindTextureUnit(0, accumulation_);
   glBindTextureUnit(1, model_fill_);
   glBindTextureUnit(2, redirect_);
@@ -812,12 +861,16 @@ void AtlasRenderer::Forget(const std::vector<int>& part_ids) {
 Status AtlasRenderer::Resolve(int infer_radius) {
   BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
   glUseProgram(resolve_program_.id());
-  glProgramUniform1i(resolve_program_.id(), resolve_program_.Uniform("u_infer_radius"), infer_radius);
   glBindTextureUnit(0, accumulation_);
   glBindTextureUnit(1, model_fill_);
   glBindTextureUnit(2, redirect_);
   glBindVertexArray(empty_vertex_array_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
+  if (infer_radius > 0) {
+    glUseProgram(infer_program_.id());
+    glProgramUniform1i(infer_program_.id(), infer_program_.Uniform("u_infer_radius"), infer_radius);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  }
   glBindVertexArray(0);
   return OkStatus();
 }
@@ -974,15 +1027,20 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
     // Only the texels the drawn charts can change.
     BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
     glUseProgram(resolve_rects_program_.id());
-    glProgramUniform1i(resolve_rects_program_.id(), resolve_rects_program_.Uniform("u_infer_radius"),
-                       options.infer_radius);
     glBindTextureUnit(0, accumulation_);
     glBindTextureUnit(1, model_fill_);
     glBindTextureUnit(2, redirect_);
-    for (const auto& [part_id, runs] : baked_runs_) {
-      const MeshBuffers& buffers = cache_.Mesh(resolve_rects_.at(part_id));
-      glBindVertexArray(buffers.vertex_array);
-      MultiDraw(runs, 6);
+    for (const GlProgram* pass : {&resolve_rects_program_, &infer_rects_program_}) {
+      if (pass == &infer_rects_program_) {
+        if (options.infer_radius == 0) break;
+        glUseProgram(pass->id());
+        glProgramUniform1i(pass->id(), pass->Uniform("u_infer_radius"), options.infer_radius);
+      }
+      for (const auto& [part_id, runs] : baked_runs_) {
+        const MeshBuffers& buffers = cache_.Mesh(resolve_rects_.at(part_id));
+        glBindVertexArray(buffers.vertex_array);
+        MultiDraw(runs, 6);
+      }
     }
     glBindVertexArray(0);
   } else {

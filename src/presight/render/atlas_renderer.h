@@ -203,6 +203,8 @@ class AtlasRenderer {
   GlProgram clear_program_;
   GlProgram resolve_program_;
   GlProgram resolve_rects_program_;  // the resolve over each chart's rectangle
+  GlProgram infer_program_;          // inference after the resolve (AtlasBakeOptions::infer_radius)
+  GlProgram infer_rects_program_;
   // Per part: two triangles per atlas triangle covering the texels whose display value it can change.
   std::map<int, std::shared_ptr<const model::TriangleMesh>> resolve_rects_;
   std::vector<std::pair<int, int>> runs_;                                     // (first triangle, count)
