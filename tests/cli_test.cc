@@ -108,7 +108,13 @@ TEST(Cli, DemoRunsTheClosedLoopEndToEnd) {
   EXPECT_GT(presight["psnr_db"].get<double>(), d2["psnr_db"].get<double>()) << rt["methods"].dump(2);
   EXPECT_GT(presight["ssim"].get<double>(), d0["ssim"].get<double>()) << rt["methods"].dump(2);
   EXPECT_LT(presight["untextured_fraction"].get<double>(), 0.15) << rt["methods"].dump(2);
+  // Inferred pixels are counted apart; only presight infers.
+  EXPECT_GE(presight["inferred_fraction"].get<double>(), 0.0);
+  EXPECT_LT(presight["untextured_fraction"].get<double>() + presight["inferred_fraction"].get<double>(), 1.0);
+  EXPECT_EQ(d2["inferred_fraction"].get<double>(), 0.0);
   EXPECT_GT(rt["frame_ms_p50"].get<double>(), 0.0);
+  EXPECT_GT(rt["receive_ms_p50"].get<double>(), 0.0);
+  EXPECT_GE(rt["receive_ms_p99"].get<double>(), rt["receive_ms_p50"].get<double>());
   EXPECT_FALSE(metrics["pose_errors"].empty());
   for (const char* file : {"report.html", "metrics.json", "vendor/vega-lite.min.js"}) {
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + file)) << file;
@@ -130,6 +136,7 @@ TEST(Cli, EvalPrintsTheTableAsJson) {
     EXPECT_TRUE(m.contains("psnr_db")) << method;
     EXPECT_TRUE(m.contains("ssim")) << method;
     EXPECT_TRUE(m.contains("untextured_fraction")) << method;
+    EXPECT_TRUE(m.contains("inferred_fraction")) << method;
   }
   EXPECT_GT(table["delays"][1]["methods"]["presight"]["frame_ms_p99"].get<double>(), 0.0);
 }

@@ -52,6 +52,8 @@ TEST(Distributed, ProcessesSurviveAnOutageWithoutReplayingStaleCommands) {
   EXPECT_GT(site["setpoints"]["applied"].get<int>(), 200) << site.dump(2);
   EXPECT_GT(site["images"]["sent"].get<int>(), 5);
   EXPECT_GT(op["images_received"].get<int>(), 3) << op.dump(2);
+  EXPECT_GT(op["receive_ms_p50"].get<double>(), 0.0) << op.dump(2);
+  EXPECT_TRUE(op.contains("frames_missed")) << op.dump(2);
   EXPECT_NEAR(op["round_trip_s"].get<double>(), 1.0, 0.1);
   EXPECT_GT(link["uplink"]["outage_drops"].get<int>(), 0) << link.dump(2);
 

@@ -166,6 +166,7 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
   double newest_image = -1.0;
   double next_stale_warning = 0.0;  // [wall s]
   std::vector<double> frame_ms;
+  std::vector<double> receive_ms;
   double next_ping = 0.0;
   const double frame_period = 1.0 / options.frame_rate;
   double next_frame_wall = WallNow();
@@ -363,7 +364,10 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
         received.image = std::move(*decoded);
         received.world_from_camera = FromPoseMessage(pose->second);
         received.joints = measured.At(t_r);
+        const Stopwatch work;
         auto got = display->Receive(received);
+        render::FinishGpu();
+        receive_ms.push_back(1e3 * work.ElapsedSeconds());
         if (got.ok()) {
           newest_image = t_r;
           ++report.images_received;
@@ -381,6 +385,7 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
 
     // The frame.
     if (WallNow() >= next_frame_wall) {
+      if (report.frames > 0) report.frames_missed += static_cast<int>((WallNow() - next_frame_wall) / frame_period);
       auto snapshot = display->SnapshotAt(t_p, false);
       model::SceneState head_state = initial;
       head.Apply(t_p, head_state);
@@ -426,6 +431,8 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
   report.setpoints_sent = setpoints_sent.load();
   report.frame_ms_p50 = eval::Percentile(frame_ms, 0.5);
   report.frame_ms_p99 = eval::Percentile(frame_ms, 0.99);
+  report.receive_ms_p50 = eval::Percentile(receive_ms, 0.5);
+  report.receive_ms_p99 = eval::Percentile(receive_ms, 0.99);
   report.round_trip = measured_round_trip ? round_trip.load() : 0.0;
   if (rec != nullptr) {
     PRESIGHT_TRY(rec->SetMetadata(kRecordingFrameTimesKey, nlohmann::json(frame_ms).dump()));
@@ -439,6 +446,9 @@ std::string OperatorReportJson(const OperatorReport& r) {
   return nlohmann::json{{"frames", r.frames},
                         {"frame_ms_p50", r.frame_ms_p50},
                         {"frame_ms_p99", r.frame_ms_p99},
+                        {"frames_missed", r.frames_missed},
+                        {"receive_ms_p50", r.receive_ms_p50},
+                        {"receive_ms_p99", r.receive_ms_p99},
                         {"images_received", r.images_received},
                         {"round_trip_s", r.round_trip},
                         {"max_staleness_s", r.max_staleness},

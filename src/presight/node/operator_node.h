@@ -46,6 +46,12 @@ struct OperatorReport {
   int frames = 0;
   double frame_ms_p50 = 0.0;
   double frame_ms_p99 = 0.0;
+  // Display frames that were due while the loop was busy and never drawn (an arriving image's bake and
+  // the monitor's prediction run on the display's thread).
+  int frames_missed = 0;
+  // The display's work per arriving image (PredictiveDisplay::Receive), GPU finished.
+  double receive_ms_p50 = 0.0;
+  double receive_ms_p99 = 0.0;
   int images_received = 0;
   double round_trip = 0.0;     // [s] measured (0 when never measured)
   double max_staleness = 0.0;  // [s] largest t_p - t_r of the newest image shown, after the first image
