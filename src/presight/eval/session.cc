@@ -365,10 +365,11 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       record.presight_ms = 1e3 * draw.ElapsedSeconds();
       op.frame_ms.push_back(record.presight_ms);
       PRESIGHT_ASSIGN_OR_RETURN(shown[3], target->ReadColour());
-      PRESIGHT_ASSIGN_OR_RETURN(const Mask presight_textured, target->ReadTexturedMask());
-      PRESIGHT_ASSIGN_OR_RETURN(const Mask presight_seen, target->ReadSeenMask());
+      PRESIGHT_ASSIGN_OR_RETURN(const render::TextureMasks presight_masks, target->ReadTextureMasks());
+      const Mask& presight_textured = presight_masks.textured;
       PRESIGHT_ASSIGN_OR_RETURN(record.scores[3], Score(shown[3], truth.image, UntexturedFraction(presight_textured)));
-      record.scores[3].inferred_fraction = UntexturedFraction(presight_seen) - record.scores[3].untextured_fraction;
+      record.scores[3].inferred_fraction =
+          UntexturedFraction(presight_masks.seen) - record.scores[3].untextured_fraction;
       if (op.newest >= 0) {
         const SiteImage& newest = images[op.newest];
         PRESIGHT_ASSIGN_OR_RETURN(const predict::BaselineImage d0,
@@ -399,7 +400,7 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
         sample.truth = truth.image;
         sample.methods = shown;
         sample.presight_textured = presight_textured;
-        sample.presight_seen = presight_seen;
+        sample.presight_seen = presight_masks.seen;
         result.samples.push_back(std::move(sample));
       }
       op.result.frames.push_back(record);

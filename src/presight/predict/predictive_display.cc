@@ -313,8 +313,9 @@ Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
 
   if (predict_first) {
     PRESIGHT_ASSIGN_OR_RETURN(const Image prediction, source_target_->ReadColour());
-    PRESIGHT_ASSIGN_OR_RETURN(const Mask textured, source_target_->ReadTexturedMask());
-    PRESIGHT_ASSIGN_OR_RETURN(const Mask seen, source_target_->ReadSeenMask());
+    PRESIGHT_ASSIGN_OR_RETURN(const render::TextureMasks masks, source_target_->ReadTextureMasks());
+    const Mask& textured = masks.textured;
+    const Mask& seen = masks.seen;
     PRESIGHT_ASSIGN_OR_RETURN(const BaselineImage real, DelayedVideo(image.image, image.camera, source_view.model));
     // The gains are for the pixels that show the model's colour; the monitor judges what the images
     // showed (an inferred pixel is a guess about a surface no camera saw, not a memory that went stale).

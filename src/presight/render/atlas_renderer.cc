@@ -831,29 +831,39 @@ void AtlasRenderer::ForgetAll() {
 void AtlasRenderer::Forget(const std::vector<int>& part_ids) {
   BeginTextureSpace(accumulation_framebuffer_, atlas_.width, atlas_.height);
   glUseProgram(clear_program_.id());
-  std::vector<std::pair<int, int>> all;
-  std::vector<const photometry::AtlasPartLayout*> forgotten;
+  std::vector<std::pair<int, std::vector<std::pair<int, int>>>> forgotten;
   for (int id : part_ids) {
     const photometry::AtlasPartLayout* layout = atlas_.Find(id);
     if (layout == nullptr) continue;
     const MeshBuffers& buffers = cache_.Mesh(layout->mesh);
     glBindVertexArray(buffers.vertex_array);
     glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
-    forgotten.push_back(layout);
+    forgotten.push_back({id, {{0, layout->mesh->triangle_count()}}});
   }
+  glBindVertexArray(0);
   // Only these parts' texels change, and none of their charts holds a seen texel to infer from (the
   // rectangles reach a texel into neighbouring charts: an inferred texel there shows the model's colour
   // until its chart is baked again).
+  ResolveRects(forgotten, 0);
+}
+
+void AtlasRenderer::ResolveRects(const std::vector<std::pair<int, std::vector<std::pair<int, int>>>>& parts,
+                                 int infer_radius) {
   BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
-  glUseProgram(resolve_rects_program_.id());
   glBindTextureUnit(0, accumulation_);
   glBindTextureUnit(1, model_fill_);
   glBindTextureUnit(2, redirect_);
-  for (const photometry::AtlasPartLayout* layout : forgotten) {
-    const MeshBuffers& buffers = cache_.Mesh(resolve_rects_.at(layout->part_id));
-    glBindVertexArray(buffers.vertex_array);
-    all.assign(1, {0, layout->mesh->triangle_count()});
-    MultiDraw(all, 6);
+  for (const GlProgram* pass : {&resolve_rects_program_, &infer_rects_program_}) {
+    if (pass == &infer_rects_program_) {
+      if (infer_radius == 0) break;
+      glProgramUniform1i(pass->id(), pass->Uniform("u_infer_radius"), infer_radius);
+    }
+    glUseProgram(pass->id());
+    for (const auto& [part_id, runs] : parts) {
+      const MeshBuffers& buffers = cache_.Mesh(resolve_rects_.at(part_id));
+      glBindVertexArray(buffers.vertex_array);
+      MultiDraw(runs, 6);
+    }
   }
   glBindVertexArray(0);
 }
@@ -1025,24 +1035,7 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
   glDisable(GL_BLEND);
   if (options.cull_charts) {
     // Only the texels the drawn charts can change.
-    BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
-    glUseProgram(resolve_rects_program_.id());
-    glBindTextureUnit(0, accumulation_);
-    glBindTextureUnit(1, model_fill_);
-    glBindTextureUnit(2, redirect_);
-    for (const GlProgram* pass : {&resolve_rects_program_, &infer_rects_program_}) {
-      if (pass == &infer_rects_program_) {
-        if (options.infer_radius == 0) break;
-        glUseProgram(pass->id());
-        glProgramUniform1i(pass->id(), pass->Uniform("u_infer_radius"), options.infer_radius);
-      }
-      for (const auto& [part_id, runs] : baked_runs_) {
-        const MeshBuffers& buffers = cache_.Mesh(resolve_rects_.at(part_id));
-        glBindVertexArray(buffers.vertex_array);
-        MultiDraw(runs, 6);
-      }
-    }
-    glBindVertexArray(0);
+    ResolveRects(baked_runs_, options.infer_radius);
   } else {
     PRESIGHT_TRY(Resolve(options.infer_radius));
   }

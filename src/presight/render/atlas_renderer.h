@@ -169,6 +169,9 @@ class AtlasRenderer {
   AtlasRenderer() = default;
   // Resolves the whole display atlas (inferring with `infer_radius`).
   Status Resolve(int infer_radius);
+  // Resolves the rectangles of the charts in `parts` (part id, runs of its atlas triangles), then infers
+  // over them with `infer_radius` (0: no inference).
+  void ResolveRects(const std::vector<std::pair<int, std::vector<std::pair<int, int>>>>& parts, int infer_radius);
   // Zeroes the accumulation of every chart texel and marks the texels outside the charts (alpha -1:
   // where the resolve's inference stops).
   void ClearAccumulation();

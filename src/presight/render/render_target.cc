@@ -140,19 +140,32 @@ Result<Image> RenderTarget::ReadTextureWeight() const {
   return ReadChannel(1, 1, false);
 }
 
-Result<Mask> RenderTarget::ReadAlphaAbove(int threshold) const {
+Status RenderTarget::ReadAlpha(cv::Mat& alpha) const {
   cv::Mat rgba(height_, width_, CV_8UC4);
   PRESIGHT_TRY(ReadColourBytes(GL_RGBA, rgba, "textured mask"));
-  cv::Mat alpha;
   cv::extractChannel(rgba, alpha, 3);
-  return Mask(cv::Mat(alpha > threshold));
+  return OkStatus();
 }
 
+namespace {
+constexpr int kTexturedAlpha = 63;  // above: alpha 1/2 (inferred) or 1 (seen)
+constexpr int kSeenAlpha = 191;     // above: alpha 1 (seen)
+}  // namespace
+
 Result<Mask> RenderTarget::ReadTexturedMask() const {
-  return ReadAlphaAbove(63);
+  cv::Mat alpha;
+  PRESIGHT_TRY(ReadAlpha(alpha));
+  return Mask(cv::Mat(alpha > kTexturedAlpha));
 }
 Result<Mask> RenderTarget::ReadSeenMask() const {
-  return ReadAlphaAbove(191);
+  cv::Mat alpha;
+  PRESIGHT_TRY(ReadAlpha(alpha));
+  return Mask(cv::Mat(alpha > kSeenAlpha));
+}
+Result<TextureMasks> RenderTarget::ReadTextureMasks() const {
+  cv::Mat alpha;
+  PRESIGHT_TRY(ReadAlpha(alpha));
+  return TextureMasks{Mask(cv::Mat(alpha > kTexturedAlpha)), Mask(cv::Mat(alpha > kSeenAlpha))};
 }
 
 Result<Image> RenderTarget::ReadPartIds() const {

@@ -55,6 +55,12 @@ std::optional<FaceId> DecodeFaceId(int32_t code);
 // timing measures the whole rendering work with it.
 void FinishGpu();
 
+// The pixels of a draw that an image textured (seen or inferred) and, of those, the ones it saw.
+struct TextureMasks {
+  Mask textured;
+  Mask seen;
+};
+
 class RenderTarget {
  public:
   // A target of width x height pixels. kInvalidArgument for a size below 1 or above the driver's
@@ -90,6 +96,8 @@ class RenderTarget {
   // (alpha 1/2, atlas_renderer.h); ReadSeenMask leaves those out (alpha 1 only).
   Result<Mask> ReadTexturedMask() const;
   Result<Mask> ReadSeenMask() const;
+  // Both from one read-back.
+  Result<TextureMasks> ReadTextureMasks() const;
   // Part ids as kLabel32 (0 = nothing).
   Result<Image> ReadPartIds() const;
   // Packed face ids as kLabel32 (0 = nothing; DecodeFaceId).
@@ -101,7 +109,7 @@ class RenderTarget {
   // Reads the colour attachment as 8-bit `format` (GLenum: GL_RGB, GL_RGBA) into `into` (allocated,
   // width x height, its row stride honoured); `what` names it in the error.
   Status ReadColourBytes(unsigned format, cv::Mat& into, const char* what) const;
-  Result<Mask> ReadAlphaAbove(int threshold) const;
+  Status ReadAlpha(cv::Mat& alpha) const;  // the colour's alpha, CV_8U
 
   int width_ = 0;
   int height_ = 0;
