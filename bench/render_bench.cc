@@ -321,6 +321,19 @@ int main(int argc, char** argv) {
     if (!shown.ok() || !renderer.SetImage(frame_image).ok()) return 1;
     bool bad = false;
     const Timing t = TimeFrames(frames, [&] { bad |= !(*shown)->Render(0.0, display, target).ok(); });
+    // What the rasterizer shades: llvmpipe runs the fragment shader on whole 4x4 blocks, so a block on a
+    // triangle's edge or behind nearer surfaces costs lanes that no pixel shows.
+    GLuint queries[2] = {0, 0};
+    glGenQueries(2, queries);
+    glBeginQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB, queries[0]);
+    glBeginQuery(GL_SAMPLES_PASSED, queries[1]);
+    bad |= !(*shown)->Render(0.0, display, target).ok();
+    glEndQuery(GL_SAMPLES_PASSED);
+    glEndQuery(GL_FRAGMENT_SHADER_INVOCATIONS_ARB);
+    GLuint64 invocations = 0, passed = 0;
+    glGetQueryObjectui64v(queries[0], GL_QUERY_RESULT, &invocations);
+    glGetQueryObjectui64v(queries[1], GL_QUERY_RESULT, &passed);
+    glDeleteQueries(2, queries);
     const Timing q = TimeFrames(frames, [&] { bad |= !renderer.DrawImage(target).ok(); });
     // The arm commanded away from its reference pose: its parts are drawn relit.
     bad |= !(*shown)->AddCommandedJoints(1.0, workcell->InitialState().robot_q.array() + 0.08).ok();
@@ -333,6 +346,9 @@ int main(int argc, char** argv) {
       std::printf("session atlas %dx%d, scale %.2f, occupancy %.2f, %d charts drawn\n", a->stats().width,
                   a->stats().height, a->atlas().scale, a->stats().occupancy, a->stats().charts_drawn);
     }
+    const double pixels = static_cast<double>(width) * height;
+    std::printf("fragment shader lanes per pixel %.2f, depth-test passes per pixel %.2f\n", invocations / pixels,
+                passed / pixels);
     return 0;
   }
 

@@ -68,7 +68,10 @@ enum class Texturing {
 // The texture-space memory. Its visibility tolerances, grazing limit, untextured parts, outputs and
 // fill of untextured pixels are those of DisplayOptions::projective, which mean the same there.
 struct AtlasMemoryOptions {
-  photometry::AtlasOptions layout;  // atlas size limit, gutters, triangle splitting
+  // Atlas size limit, gutters, triangle splitting. Triangles are split only beyond 2 m (not 0.5): llvmpipe
+  // shades whole 4x4 pixel blocks along every triangle edge, so fewer, larger triangles make a cheaper
+  // frame, and with fewer charts (and their gutters) the work cell's atlas fits with finer texels.
+  photometry::AtlasOptions layout{.max_edge = 2.0};
   // Texel size of each chart (photometry::AtlasPart::texel_size_at): the distance of its centroid from
   // the nearest camera of the scene (at least min_distance) over (that camera's fx times
   // texels_per_pixel), outside_factor times that where the point lies outside the camera's field of view

@@ -187,11 +187,12 @@ TEST_P(PredictiveDisplayTest, TheArmMaskKeepsTheArmOffTheBackground) {
 
   ASSERT_TRUE((*display)->Render(3.0, Camera(), *target_).ok());
   const Image colour = *target_->ReadColour();
-  const Mask textured = *target_->ReadTexturedMask();
+  const render::TextureMasks masks = *target_->ReadTextureMasks();
   const Image ids = *target_->ReadPartIds();
   const Mask near_arm = NearTheArm({&ids_with_arm, &ids}, 2);
-  // The wall the arm hid at t_r is untextured (nothing saw it), not painted with the arm.
-  int revealed = 0, revealed_textured = 0;
+  // No image saw the wall the arm hid at t_r: it shows the model's colour or, near the wall an image
+  // saw, a colour inferred from that, but never the arm's.
+  int revealed = 0, revealed_seen = 0;
   for (int y = 0; y < kHeight; ++y)
     for (int x = 0; x < kWidth; ++x) {
       if (ids_with_arm.mat().at<int32_t>(y, x) < 10 || ids.mat().at<int32_t>(y, x) != 1) continue;
@@ -206,11 +207,11 @@ TEST_P(PredictiveDisplayTest, TheArmMaskKeepsTheArmOffTheBackground) {
       if (on_silhouette) continue;
       if (near_now) continue;
       ++revealed;
-      revealed_textured += textured.mat().at<uint8_t>(y, x) != 0;
+      revealed_seen += masks.seen.mat().at<uint8_t>(y, x) != 0;
     }
   EXPECT_GT(revealed, 100);
-  EXPECT_EQ(revealed_textured, 0);
-  EXPECT_EQ(RedOnTheWall(colour, textured, ids, near_arm), 0);
+  EXPECT_EQ(revealed_seen, 0);
+  EXPECT_EQ(RedOnTheWall(colour, masks.textured, ids, near_arm), 0);
 
   // Depth reprojection (D2) freezes the world at t_r: the arm stays where it was.
   ASSERT_TRUE((*display)->RenderDepthReprojection(Camera(), *target_).ok());
