@@ -54,6 +54,9 @@ TEST(Distributed, ProcessesSurviveAnOutageWithoutReplayingStaleCommands) {
   EXPECT_GT(op["images_received"].get<int>(), 3) << op.dump(2);
   EXPECT_GT(op["receive_ms_p50"].get<double>(), 0.0) << op.dump(2);
   EXPECT_TRUE(op.contains("frames_missed")) << op.dump(2);
+  // Each image the site sent reaches the display at most once, baked or dropped for a newer one.
+  EXPECT_LE(op["images_received"].get<int>() + op["images_skipped"].get<int>(), site["images"]["sent"].get<int>())
+      << op.dump(2);
   EXPECT_NEAR(op["round_trip_s"].get<double>(), 1.0, 0.1);
   EXPECT_GT(link["uplink"]["outage_drops"].get<int>(), 0) << link.dump(2);
 

@@ -341,18 +341,26 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
         pending_images[m.header.stamp.time_since_epoch().count()] = std::move(m);
       }
     }
-    // An image with its pose goes to the display (never an older one than it has).
+    // The newest image with its pose goes to the display, one per turn of the loop, so that a frame is
+    // drawn between two bakes. Older images still waiting are dropped: they arrived while the display
+    // was busy, and baking them first would only delay the newest (never an older one than it has).
+    auto chosen = pending_images.end();
     for (auto it = pending_images.begin(); it != pending_images.end();) {
-      const auto pose = pending_poses.find(it->first);
-      const double t_r = it->first * 1e-9;
-      if (t_r <= newest_image) {
+      if (it->first * 1e-9 <= newest_image) {
         it = pending_images.erase(it);
         continue;
       }
-      if (pose == pending_poses.end()) {
-        ++it;
-        continue;
+      if (pending_poses.count(it->first) != 0) chosen = it;
+      ++it;
+    }
+    if (chosen != pending_images.end()) {
+      for (auto it = pending_images.begin(); it != chosen;) {
+        ++report.images_skipped;
+        it = pending_images.erase(it);
       }
+      const auto it = chosen;
+      const auto pose = pending_poses.find(it->first);
+      const double t_r = it->first * 1e-9;
       auto decoded = DecodeCompressedImage(it->second);
       auto camera = decoded.ok() ? CameraForImage(left->model, decoded->width(), decoded->height())
                                  : Result<CameraModel>(decoded.error());
@@ -377,7 +385,7 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
       } else {
         spdlog::warn("operator: {}", decoded.error().message());
       }
-      it = pending_images.erase(it);
+      pending_images.erase(it);
     }
     while (!pending_poses.empty() && pending_poses.begin()->first * 1e-9 < newest_image - 2.0) {
       pending_poses.erase(pending_poses.begin());
@@ -450,6 +458,7 @@ std::string OperatorReportJson(const OperatorReport& r) {
                         {"receive_ms_p50", r.receive_ms_p50},
                         {"receive_ms_p99", r.receive_ms_p99},
                         {"images_received", r.images_received},
+                        {"images_skipped", r.images_skipped},
                         {"round_trip_s", r.round_trip},
                         {"max_staleness_s", r.max_staleness},
                         {"setpoints_sent", r.setpoints_sent},

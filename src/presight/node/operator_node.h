@@ -53,6 +53,8 @@ struct OperatorReport {
   double receive_ms_p50 = 0.0;
   double receive_ms_p99 = 0.0;
   int images_received = 0;
+  // Images dropped unbaked because a newer one had arrived by the time the display was free.
+  int images_skipped = 0;
   double round_trip = 0.0;     // [s] measured (0 when never measured)
   double max_staleness = 0.0;  // [s] largest t_p - t_r of the newest image shown, after the first image
   int64_t setpoints_sent = 0;
