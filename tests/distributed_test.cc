@@ -53,6 +53,9 @@ TEST(Distributed, ProcessesSurviveAnOutageWithoutReplayingStaleCommands) {
   EXPECT_GT(site["images"]["sent"].get<int>(), 5);
   EXPECT_GT(op["images_received"].get<int>(), 3) << op.dump(2);
   EXPECT_GT(op["receive_ms_p50"].get<double>(), 0.0) << op.dump(2);
+  // The display takes an image in steps with frames in between: a step is part of an image's work.
+  EXPECT_GT(op["receive_step_ms_p50"].get<double>(), 0.0) << op.dump(2);
+  EXPECT_LE(op["receive_step_ms_p50"].get<double>(), op["receive_ms_p50"].get<double>()) << op.dump(2);
   EXPECT_TRUE(op.contains("frames_missed")) << op.dump(2);
   // Each image the site sent reaches the display at most once, baked or dropped for a newer one.
   EXPECT_LE(op["images_received"].get<int>() + op["images_skipped"].get<int>(), site["images"]["sent"].get<int>())

@@ -64,6 +64,7 @@ Status OperatorOptions::Validate() const {
   if (!std::isfinite(frame_rate) || frame_rate <= 0.0 || frame_rate > 1000.0) {
     return Error(ErrorCode::kInvalidArgument, "operator: frame rate must be in (0, 1000] Hz");
   }
+  if (bake_slice_texels < 1) return Error(ErrorCode::kInvalidArgument, "operator: bake slice must be >= 1 texel");
   if (!std::isfinite(setpoint_rate) || setpoint_rate < 20.0 || setpoint_rate > 2000.0) {
     return Error(ErrorCode::kInvalidArgument,
                  "operator: setpoint rate must be in [20, 2000] Hz (the site stops after 20 ms without one)");
@@ -166,10 +167,14 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
   double newest_image = -1.0;
   double next_stale_warning = 0.0;  // [wall s]
   std::vector<double> frame_ms;
-  std::vector<double> receive_ms;
+  std::vector<double> receive_ms;       // the display's work per image, its bake's slices included
+  std::vector<double> receive_step_ms;  // the display's work in one turn of the loop while receiving
+  double receive_work_ms = 0.0;         // so far for the image being received
   double next_ping = 0.0;
   const double frame_period = 1.0 / options.frame_rate;
   double next_frame_wall = WallNow();
+  double last_frame_wall = -1.0;     // [wall s] when the last frame was drawn
+  std::vector<double> frame_gap_ms;  // wall time between two frames drawn
 
   // The command path, on its own thread so that nothing the display does can hold up the setpoint
   // stream (the site stops 20 ms after its last setpoint): arm at the start, then the program's
@@ -341,9 +346,10 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
         pending_images[m.header.stamp.time_since_epoch().count()] = std::move(m);
       }
     }
-    // The newest image with its pose goes to the display, one per turn of the loop, so that a frame is
-    // drawn between two bakes. Older images still waiting are dropped: they arrived while the display
-    // was busy, and baking them first would only delay the newest (never an older one than it has).
+    // The newest image with its pose goes to the display once the last one is baked; its bake then goes
+    // on a slice per turn of the loop, so that frames are drawn in between. Older images still waiting
+    // are dropped: they arrived while the display was busy, and baking them first would only delay the
+    // newest (never an older one than it has).
     auto chosen = pending_images.end();
     for (auto it = pending_images.begin(); it != pending_images.end();) {
       if (it->first * 1e-9 <= newest_image) {
@@ -353,7 +359,15 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
       if (pending_poses.count(it->first) != 0) chosen = it;
       ++it;
     }
-    if (chosen != pending_images.end()) {
+    if (display->receiving()) {
+      const Stopwatch work;
+      display->ContinueReceive(options.bake_slice_texels);
+      render::FinishGpu();
+      const double ms = 1e3 * work.ElapsedSeconds();
+      receive_step_ms.push_back(ms);
+      receive_work_ms += ms;
+      if (!display->receiving()) receive_ms.push_back(receive_work_ms);
+    } else if (chosen != pending_images.end()) {
       for (auto it = pending_images.begin(); it != chosen;) {
         ++report.images_skipped;
         it = pending_images.erase(it);
@@ -373,9 +387,12 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
         received.world_from_camera = FromPoseMessage(pose->second);
         received.joints = measured.At(t_r);
         const Stopwatch work;
-        auto got = display->Receive(received);
+        auto got = display->BeginReceive(received);
         render::FinishGpu();
-        receive_ms.push_back(1e3 * work.ElapsedSeconds());
+        const double ms = 1e3 * work.ElapsedSeconds();
+        receive_step_ms.push_back(ms);
+        receive_work_ms = ms;
+        if (!display->receiving()) receive_ms.push_back(receive_work_ms);
         if (got.ok()) {
           newest_image = t_r;
           ++report.images_received;
@@ -408,6 +425,9 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
         render::FinishGpu();
         if (drawn.ok()) {
           frame_ms.push_back(1e3 * draw.ElapsedSeconds());
+          const double drawn_at = WallNow();
+          if (last_frame_wall >= 0.0) frame_gap_ms.push_back(1e3 * (drawn_at - last_frame_wall));
+          last_frame_wall = drawn_at;
           ++report.frames;
           if (newest_image >= 0.0) {
             const double staleness = t_p - newest_image;
@@ -441,6 +461,10 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
   report.frame_ms_p99 = eval::Percentile(frame_ms, 0.99);
   report.receive_ms_p50 = eval::Percentile(receive_ms, 0.5);
   report.receive_ms_p99 = eval::Percentile(receive_ms, 0.99);
+  report.frame_gap_ms_p99 = eval::Percentile(frame_gap_ms, 0.99);
+  report.frame_gap_ms_max = frame_gap_ms.empty() ? 0.0 : *std::max_element(frame_gap_ms.begin(), frame_gap_ms.end());
+  report.receive_step_ms_p50 = eval::Percentile(receive_step_ms, 0.5);
+  report.receive_step_ms_p99 = eval::Percentile(receive_step_ms, 0.99);
   report.round_trip = measured_round_trip ? round_trip.load() : 0.0;
   if (rec != nullptr) {
     PRESIGHT_TRY(rec->SetMetadata(kRecordingFrameTimesKey, nlohmann::json(frame_ms).dump()));
@@ -455,8 +479,12 @@ std::string OperatorReportJson(const OperatorReport& r) {
                         {"frame_ms_p50", r.frame_ms_p50},
                         {"frame_ms_p99", r.frame_ms_p99},
                         {"frames_missed", r.frames_missed},
+                        {"frame_gap_ms_p99", r.frame_gap_ms_p99},
+                        {"frame_gap_ms_max", r.frame_gap_ms_max},
                         {"receive_ms_p50", r.receive_ms_p50},
                         {"receive_ms_p99", r.receive_ms_p99},
+                        {"receive_step_ms_p50", r.receive_step_ms_p50},
+                        {"receive_step_ms_p99", r.receive_step_ms_p99},
                         {"images_received", r.images_received},
                         {"images_skipped", r.images_skipped},
                         {"round_trip_s", r.round_trip},

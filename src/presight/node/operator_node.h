@@ -35,7 +35,10 @@ struct OperatorOptions {
   double preroll = 1.5;          // [s] site time at which the program starts moving
   double frame_rate = 30.0;      // [Hz] display frames (wall time)
   double setpoint_rate = 100.0;  // [Hz] site time
-  std::string record_path;       // the recording; empty: none
+  // An arriving image's bake goes on between frames in slices of about this many atlas texels
+  // (predict::PredictiveDisplay::ContinueReceive).
+  int64_t bake_slice_texels = int64_t{1} << 18;
+  std::string record_path;  // the recording; empty: none
   bool overwrite_recording = false;
   bool rearm = true;
 
@@ -49,9 +52,16 @@ struct OperatorReport {
   // Display frames that were due while the loop was busy and never drawn (an arriving image's bake and
   // the monitor's prediction run on the display's thread).
   int frames_missed = 0;
-  // The display's work per arriving image (PredictiveDisplay::Receive), GPU finished.
+  // Wall time between two frames drawn (p99 and the longest: how long the screen stood still).
+  double frame_gap_ms_p99 = 0.0;
+  double frame_gap_ms_max = 0.0;
+  // The display's work per arriving image (PredictiveDisplay::BeginReceive and the bake's slices), GPU
+  // finished, and in one turn of the loop while an image is received (the begin or one slice: how long
+  // the display stops drawing).
   double receive_ms_p50 = 0.0;
   double receive_ms_p99 = 0.0;
+  double receive_step_ms_p50 = 0.0;
+  double receive_step_ms_p99 = 0.0;
   int images_received = 0;
   // Images dropped unbaked because a newer one had arrived by the time the display was free.
   int images_skipped = 0;

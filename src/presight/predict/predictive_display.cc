@@ -255,6 +255,22 @@ void PredictiveDisplay::CalibrateModelColours(const Image& prediction, const Ima
 }
 
 Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
+  PRESIGHT_ASSIGN_OR_RETURN(ReceiveResult result, BeginReceive(image));
+  if (atlas_) atlas_->FinishBake();
+  return result;
+}
+
+void PredictiveDisplay::ContinueReceive(int64_t texels) {
+  if (atlas_) atlas_->ContinueBake(texels);
+}
+
+bool PredictiveDisplay::receiving() const {
+  return atlas_ && atlas_->bake_pending();
+}
+
+Result<ReceiveResult> PredictiveDisplay::BeginReceive(const ReceivedImage& image) {
+  // The prediction below is drawn from the memory as the last image left it.
+  if (atlas_) atlas_->FinishBake();
   if (image.image.format() != PixelFormat::kRgb8 || image.image.width() != image.camera.width ||
       image.image.height() != image.camera.height) {
     return Error(ErrorCode::kInvalidArgument,
@@ -348,7 +364,7 @@ Result<ReceiveResult> PredictiveDisplay::Receive(const ReceivedImage& image) {
   if (options_.texturing == Texturing::kProjective || options_.keep_both_memories) {
     PRESIGHT_TRY(memory_.Upload(*renderer_));
   }
-  if (atlas_) PRESIGHT_TRY(atlas_->Bake(source, at_capture, BakeOptions()));
+  if (atlas_) PRESIGHT_TRY(atlas_->BeginBake(source, at_capture, BakeOptions()));
   render::SourceImage newest = memory_.keyframes().front().source;
   newest.weight = 1.0;
   PRESIGHT_TRY(reprojection_renderer_->SetSource(0, newest, at_capture));

@@ -159,6 +159,14 @@ class PredictiveDisplay {
   Result<model::SceneSnapshot> SnapshotAt(double time, bool measured_arm) const;
 
   Result<ReceiveResult> Receive(const ReceivedImage& image);
+  // Receive in steps, for a display that must go on drawing while an image is baked: BeginReceive does
+  // all of Receive (and returns its result) but the resolve of the atlas charts the image reached, which
+  // ContinueReceive does about `texels` texels at a time (render::AtlasRenderer::ContinueBake) until
+  // receiving() is false. Frames drawn in between show the charts resolved so far with the new image.
+  // BeginReceive and Receive first finish a pending one. The memory then is the one Receive makes.
+  Result<ReceiveResult> BeginReceive(const ReceivedImage& image);
+  void ContinueReceive(int64_t texels);
+  bool receiving() const;
 
   Status Render(double t_p, const render::RenderCamera& view, render::RenderTarget& target);
   // Render with a given texturing, whatever the options chose (both memories are kept), e.g. to

@@ -222,6 +222,37 @@ TEST_P(PredictiveDisplayTest, TheArmMaskKeepsTheArmOffTheBackground) {
   EXPECT_EQ(stale_arm, arm_pixels);
 }
 
+// Receiving in steps (BeginReceive, then ContinueReceive until done) shows what Receive shows.
+TEST_P(PredictiveDisplayTest, ReceivingInStepsShowsWhatReceivingAtOnceShows) {
+  auto at_once = PredictiveDisplay::Create(scene_, Options());
+  auto in_steps = PredictiveDisplay::Create(scene_, Options());
+  ASSERT_TRUE(at_once.ok() && in_steps.ok());
+  for (PredictiveDisplay* display : {at_once->get(), in_steps->get()}) {
+    ASSERT_TRUE(display->AddCommandedJoints(0.0, ArmAway()).ok());
+    ASSERT_TRUE(display->AddCommandedJoints(5.0, ArmAway()).ok());
+  }
+  int steps = 0;
+  for (const double t_r : {0.5, 1.5}) {
+    auto whole = (*at_once)->Receive(Received(t_r, ArmAway()));
+    ASSERT_TRUE(whole.ok()) << whole.error().message();
+    auto begun = (*in_steps)->BeginReceive(Received(t_r, ArmAway()));
+    ASSERT_TRUE(begun.ok()) << begun.error().message();
+    EXPECT_EQ(begun->keyframes, whole->keyframes);
+    EXPECT_EQ(begun->accuracy.has_value(), whole->accuracy.has_value());
+    while ((*in_steps)->receiving()) {
+      (*in_steps)->ContinueReceive(4096);
+      ++steps;
+    }
+    EXPECT_FALSE((*at_once)->receiving());
+  }
+  // Only the texture-space memory bakes, and so only it has steps.
+  EXPECT_EQ(steps > 2, GetParam() == Texturing::kAtlas);
+  ASSERT_TRUE((*at_once)->Render(3.0, Camera(), *target_).ok());
+  const Image expected = *target_->ReadColour();
+  ASSERT_TRUE((*in_steps)->Render(3.0, Camera(), *target_).ok());
+  EXPECT_EQ(cv::norm(expected.mat(), target_->ReadColour()->mat(), cv::NORM_INF), 0.0);
+}
+
 TEST_P(PredictiveDisplayTest, TextureMemoryKeepsWhatTheNewestImageDoesNotSee) {
   auto display = PredictiveDisplay::Create(scene_, Options());
   ASSERT_TRUE(display.ok()) << display.error().message();

@@ -824,11 +824,13 @@ void AtlasRenderer::ClearAccumulation() {
 }
 
 void AtlasRenderer::ForgetAll() {
+  FinishBake();
   ClearAccumulation();
   (void)Resolve(0);  // nothing is seen, so nothing can be inferred
 }
 
 void AtlasRenderer::Forget(const std::vector<int>& part_ids) {
+  FinishBake();
   BeginTextureSpace(accumulation_framebuffer_, atlas_.width, atlas_.height);
   glUseProgram(clear_program_.id());
   std::vector<std::pair<int, std::vector<std::pair<int, int>>>> forgotten;
@@ -935,6 +937,58 @@ Status AtlasRenderer::DrawVisibility(const model::SceneSnapshot& snapshot, const
 
 Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot& snapshot_at_capture,
                            const AtlasBakeOptions& options) {
+  PRESIGHT_TRY(BeginBake(source, snapshot_at_capture, options));
+  FinishBake();
+  return OkStatus();
+}
+
+void AtlasRenderer::FinishBake() {
+  while (bake_pending()) ContinueBake(std::numeric_limits<int64_t>::max());
+}
+
+void AtlasRenderer::ContinueBake(int64_t texels) {
+  if (accumulate_next_ < bake_parts_.size()) {
+    // First every chart's accumulation, so that each resolve reads the accumulation this bake leaves.
+    Accumulate(texels);
+    return;
+  }
+  slice_.clear();
+  int64_t taken = 0;
+  const model::TriangleMesh* rects = nullptr;
+  int rects_of = -1;
+  while (bake_pending() && (slice_.empty() || taken < texels)) {
+    const auto& [part_id, runs] = baked_runs_[pending_part_];
+    const auto& [first, count] = runs[pending_run_];
+    const int chart = first + pending_offset_;
+    if (rects_of != part_id) {
+      rects = resolve_rects_.at(part_id).get();
+      rects_of = part_id;
+    }
+    taken += ChartTexels(*rects, chart);
+    if (slice_.empty() || slice_.back().first != part_id)
+      slice_.emplace_back(part_id, std::vector<std::pair<int, int>>{});
+    std::vector<std::pair<int, int>>& slice_runs = slice_.back().second;
+    if (!slice_runs.empty() && slice_runs.back().first + slice_runs.back().second == chart) {
+      ++slice_runs.back().second;
+    } else {
+      slice_runs.emplace_back(chart, 1);
+    }
+    if (++pending_offset_ == count) {
+      pending_offset_ = 0;
+      if (++pending_run_ == runs.size()) {
+        pending_run_ = 0;
+        ++pending_part_;
+      }
+    }
+  }
+  // Each texel ends as the last slice whose rectangles hold it leaves it: resolved, then inferred over,
+  // both from the accumulation alone, so the slices give the atlas one resolve over all of them gives.
+  if (!slice_.empty()) ResolveRects(slice_, pending_infer_radius_);
+}
+
+Status AtlasRenderer::BeginBake(const SourceImage& source, const model::SceneSnapshot& snapshot_at_capture,
+                                const AtlasBakeOptions& options) {
+  FinishBake();
   PRESIGHT_TRY(options.Validate());
   PRESIGHT_TRY(ValidateSourceImage(source, "atlas"));
   RenderCamera visibility_camera;
@@ -971,39 +1025,17 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
   PRESIGHT_TRY(DrawVisibility(snapshot_at_capture, visibility_camera));
 
   // Every chart of every part in view, blended into the accumulation: new = (w c, w) + older_weight old.
-  BeginTextureSpace(accumulation_framebuffer_, atlas_.width, atlas_.height);
-  glEnable(GL_BLEND);
-  glBlendEquation(GL_FUNC_ADD);
-  glBlendColor(0.0f, 0.0f, 0.0f, static_cast<float>(options.older_weight));
-  glBlendFunc(GL_ONE, GL_CONSTANT_ALPHA);
-  const GlProgram& bake = bake_program_;
-  glUseProgram(bake.id());
-  const CameraModel& c = source.camera;
-  const CameraModel& v = visibility_camera.model;
-  const Distortion& d = c.distortion;
-  glUniform4f(bake.Uniform("u_intrinsics"), static_cast<float>(c.fx), static_cast<float>(c.fy),
-              static_cast<float>(c.cx), static_cast<float>(c.cy));
-  glUniform4f(bake.Uniform("u_size"), static_cast<float>(c.width), static_cast<float>(c.height), 1.0f / c.width,
-              1.0f / c.height);
-  glUniform4f(bake.Uniform("u_radial"), static_cast<float>(d.k1), static_cast<float>(d.k2), static_cast<float>(d.k3),
-              0.0f);
-  glUniform4f(bake.Uniform("u_rational"), static_cast<float>(d.k4), static_cast<float>(d.k5), static_cast<float>(d.k6),
-              0.0f);
-  glUniform2f(bake.Uniform("u_tangential"), static_cast<float>(d.p1), static_cast<float>(d.p2));
-  glUniform4f(bake.Uniform("u_visibility_intrinsics"), static_cast<float>(v.fx), static_cast<float>(v.fy),
-              static_cast<float>(v.cx), static_cast<float>(v.cy));
-  glUniform2f(bake.Uniform("u_visibility_size"), static_cast<float>(v.width), static_cast<float>(v.height));
-  glUniform4f(bake.Uniform("u_depth_test"), static_cast<float>(options.depth_tolerance),
-              static_cast<float>(options.depth_tolerance_relative), static_cast<float>(source.near_plane),
-              static_cast<float>(options.min_cos_angle));
-  glUniform1i(bake.Uniform("u_margin"), options.occluder_margin);
-  glUniform1i(bake.Uniform("u_sharp"), options.sharp_lookup ? 1 : 0);
-  glBindTextureUnit(0, source_texture_);
-  glBindTextureUnit(1, visibility_texture_);
+  // The charts of every part in view, blended into the accumulation (Accumulate).
+  bake_camera_ = source.camera;
+  bake_visibility_ = visibility_camera.model;
+  bake_near_plane_ = source.near_plane;
+  bake_options_ = options;
   const Rigid3 camera_from_world = source.world_from_camera.Inverse();
+  const CameraModel& v = visibility_camera.model;
   parts_baked_ = 0;
   charts_baked_ = 0;
   baked_runs_.clear();
+  bake_parts_.clear();
   for (const model::PosedPart& part : snapshot_at_capture.parts) {
     if (std::find(options.untextured_part_ids.begin(), options.untextured_part_ids.end(), part.part_id) !=
         options.untextured_part_ids.end()) {
@@ -1022,25 +1054,82 @@ Status AtlasRenderer::Bake(const SourceImage& source, const model::SceneSnapshot
     } else {
       runs_.assign(1, {0, layout->mesh->triangle_count()});
     }
-    SetMatrix(bake, "u_source_from_part", camera_from_part.ToMatrix());
-    SetRelighting(bake, part.part_id, part.world_from_part);
-    const MeshBuffers& buffers = cache_.Mesh(layout->mesh);
-    glBindVertexArray(buffers.vertex_array);
-    for (const auto& run : runs_) charts_baked_ += run.second;
-    MultiDraw(runs_, 3);
+    const model::TriangleMesh& rects = *resolve_rects_.at(part.part_id);
+    BakePart baked{layout, camera_from_part, part.world_from_part, 0};
+    for (const auto& [first, count] : runs_) {
+      charts_baked_ += count;
+      for (int chart = first; chart < first + count; ++chart) baked.texels += ChartTexels(rects, chart);
+    }
+    bake_parts_.push_back(baked);
     baked_runs_.emplace_back(part.part_id, runs_);
     ++parts_baked_;
   }
+  ++bakes_;
+  accumulate_next_ = 0;
+  pending_part_ = 0;
+  pending_run_ = 0;
+  pending_offset_ = 0;
+  pending_infer_radius_ = options.infer_radius;
+  if (!options.cull_charts) {
+    Accumulate(std::numeric_limits<int64_t>::max());
+    pending_part_ = baked_runs_.size();
+    return Resolve(options.infer_radius);
+  }
+  // The accumulation, then the texels the drawn charts can change, by ContinueBake.
+  return OkStatus();
+}
+
+int64_t AtlasRenderer::ChartTexels(const model::TriangleMesh& rects, int chart) const {
+  // The chart's rectangle: corners 0 and 2 of its four (atlas coordinates).
+  const Eigen::Vector3f extent = rects.positions[4 * chart + 2] - rects.positions[4 * chart];
+  return static_cast<int64_t>(std::abs(extent.x()) * atlas_.width * std::abs(extent.y()) * atlas_.height) + 1;
+}
+
+void AtlasRenderer::Accumulate(int64_t texels) {
+  // new = (w c, w) + older_weight old, over the charts of the next parts.
+  const AtlasBakeOptions& options = bake_options_;
+  BeginTextureSpace(accumulation_framebuffer_, atlas_.width, atlas_.height);
+  glEnable(GL_BLEND);
+  glBlendEquation(GL_FUNC_ADD);
+  glBlendColor(0.0f, 0.0f, 0.0f, static_cast<float>(options.older_weight));
+  glBlendFunc(GL_ONE, GL_CONSTANT_ALPHA);
+  const GlProgram& bake = bake_program_;
+  glUseProgram(bake.id());
+  const CameraModel& c = bake_camera_;
+  const CameraModel& v = bake_visibility_;
+  const Distortion& d = c.distortion;
+  glUniform4f(bake.Uniform("u_intrinsics"), static_cast<float>(c.fx), static_cast<float>(c.fy),
+              static_cast<float>(c.cx), static_cast<float>(c.cy));
+  glUniform4f(bake.Uniform("u_size"), static_cast<float>(c.width), static_cast<float>(c.height), 1.0f / c.width,
+              1.0f / c.height);
+  glUniform4f(bake.Uniform("u_radial"), static_cast<float>(d.k1), static_cast<float>(d.k2), static_cast<float>(d.k3),
+              0.0f);
+  glUniform4f(bake.Uniform("u_rational"), static_cast<float>(d.k4), static_cast<float>(d.k5), static_cast<float>(d.k6),
+              0.0f);
+  glUniform2f(bake.Uniform("u_tangential"), static_cast<float>(d.p1), static_cast<float>(d.p2));
+  glUniform4f(bake.Uniform("u_visibility_intrinsics"), static_cast<float>(v.fx), static_cast<float>(v.fy),
+              static_cast<float>(v.cx), static_cast<float>(v.cy));
+  glUniform2f(bake.Uniform("u_visibility_size"), static_cast<float>(v.width), static_cast<float>(v.height));
+  glUniform4f(bake.Uniform("u_depth_test"), static_cast<float>(options.depth_tolerance),
+              static_cast<float>(options.depth_tolerance_relative), static_cast<float>(bake_near_plane_),
+              static_cast<float>(options.min_cos_angle));
+  glUniform1i(bake.Uniform("u_margin"), options.occluder_margin);
+  glUniform1i(bake.Uniform("u_sharp"), options.sharp_lookup ? 1 : 0);
+  glBindTextureUnit(0, source_texture_);
+  glBindTextureUnit(1, visibility_texture_);
+  int64_t taken = 0;
+  while (accumulate_next_ < bake_parts_.size() && (taken == 0 || taken < texels)) {
+    const BakePart& part = bake_parts_[accumulate_next_];
+    SetMatrix(bake, "u_source_from_part", part.camera_from_part.ToMatrix());
+    SetRelighting(bake, part.layout->part_id, part.world_from_part);
+    const MeshBuffers& buffers = cache_.Mesh(part.layout->mesh);
+    glBindVertexArray(buffers.vertex_array);
+    MultiDraw(baked_runs_[accumulate_next_].second, 3);
+    taken += part.texels;
+    ++accumulate_next_;
+  }
   glBindVertexArray(0);
   glDisable(GL_BLEND);
-  if (options.cull_charts) {
-    // Only the texels the drawn charts can change.
-    ResolveRects(baked_runs_, options.infer_radius);
-  } else {
-    PRESIGHT_TRY(Resolve(options.infer_radius));
-  }
-  ++bakes_;
-  return OkStatus();
 }
 
 void AtlasRenderer::VisibleRuns(const photometry::AtlasPartLayout& layout, const Rigid3& camera_from_part,

@@ -132,6 +132,18 @@ class AtlasRenderer {
   // of another size, an invalid camera or planes, invalid options.
   Status Bake(const SourceImage& source, const model::SceneSnapshot& snapshot_at_capture,
               const AtlasBakeOptions& options);
+  // The same bake in steps, so that a display can draw frames in between (on llvmpipe a bake takes
+  // hundreds of milliseconds): BeginBake uploads the image, draws its visibility map and finds the
+  // charts in view; each ContinueBake then blends the next of them into the accumulation or, once all
+  // are, resolves and infers over the next of them, about `texels` texels of their rectangles (at least
+  // one part or chart), until bake_pending() is false; FinishBake does the rest at once. The atlas then is the one Bake
+  // makes. A Draw in between shows the charts resolved so far with the new image and the others as before. BeginBake,
+  // Bake, Forget and ForgetAll first finish a pending bake. Errors: those of Bake.
+  Status BeginBake(const SourceImage& source, const model::SceneSnapshot& snapshot_at_capture,
+                   const AtlasBakeOptions& options);
+  void ContinueBake(int64_t texels);
+  void FinishBake();
+  bool bake_pending() const { return accumulate_next_ < bake_parts_.size() || pending_part_ < baked_runs_.size(); }
   // Forgets what the images showed of these parts (their texels go back to the model's colour).
   void Forget(const std::vector<int>& part_ids);
   // Forgets everything the images showed.
@@ -172,6 +184,11 @@ class AtlasRenderer {
   // Resolves the rectangles of the charts in `parts` (part id, runs of its atlas triangles), then infers
   // over them with `infer_radius` (0: no inference).
   void ResolveRects(const std::vector<std::pair<int, std::vector<std::pair<int, int>>>>& parts, int infer_radius);
+  // Blends the charts of the bake's next parts into the accumulation, about `texels` texels of their
+  // rectangles (at least one part).
+  void Accumulate(int64_t texels);
+  // The texels of chart `chart`'s resolve rectangle (`rects`: a part's resolve_rects_).
+  int64_t ChartTexels(const model::TriangleMesh& rects, int chart) const;
   // Zeroes the accumulation of every chart texel and marks the texels outside the charts (alpha -1:
   // where the resolve's inference stops).
   void ClearAccumulation();
@@ -212,6 +229,27 @@ class AtlasRenderer {
   std::map<int, std::shared_ptr<const model::TriangleMesh>> resolve_rects_;
   std::vector<std::pair<int, int>> runs_;                                     // (first triangle, count)
   std::vector<std::pair<int, std::vector<std::pair<int, int>>>> baked_runs_;  // per part baked: its runs
+  // What a bake in steps keeps between them: the parts it draws (with baked_runs_) and the next one to
+  // accumulate, the cameras and the options.
+  struct BakePart {
+    const photometry::AtlasPartLayout* layout = nullptr;
+    Rigid3 camera_from_part;
+    Rigid3 world_from_part;
+    int64_t texels = 0;  // of its baked charts' rectangles
+  };
+  std::vector<BakePart> bake_parts_;
+  std::size_t accumulate_next_ = 0;
+  CameraModel bake_camera_;
+  CameraModel bake_visibility_;
+  double bake_near_plane_ = 0.0;
+  AtlasBakeOptions bake_options_;
+  // The next chart of baked_runs_ to resolve (BeginBake, ContinueBake): baked_runs_[pending_part_]'s run
+  // pending_run_, pending_offset_ charts into it; pending_part_ == baked_runs_.size() when none is left.
+  std::size_t pending_part_ = 0;
+  std::size_t pending_run_ = 0;
+  int pending_offset_ = 0;
+  int pending_infer_radius_ = 0;
+  std::vector<std::pair<int, std::vector<std::pair<int, int>>>> slice_;  // the charts one ContinueBake resolves
   std::vector<int> run_counts_;
   std::vector<const void*> run_offsets_;
   GlProgram depth_program_;

@@ -577,6 +577,54 @@ TEST_F(AtlasRendererTest, CullingChartsDoesNotChangeTheBake) {
   }
 }
 
+// A bake in slices (BeginBake, then ContinueBake until nothing is pending) leaves the atlas that one Bake
+// leaves, inference included; a draw part way shows the charts resolved so far.
+TEST_F(AtlasRendererTest, ABakeInSlicesGivesTheAtlasOfOneBake) {
+  const model::SceneSnapshot scene = Scene(true);
+  photometry::AtlasOptions options;
+  options.max_edge = 0.2;  // many charts
+  std::vector<photometry::AtlasPart> parts;
+  for (const model::PosedPart& part : scene.parts) parts.push_back({part.part_id, part.mesh, 0.01, nullptr});
+  auto layout = photometry::BuildTextureAtlas(parts, options);
+  ASSERT_TRUE(layout.ok()) << layout.error().message();
+  auto whole = AtlasRenderer::Create(*layout, scene);
+  auto sliced = AtlasRenderer::Create(*layout, scene);
+  ASSERT_TRUE(whole.ok() && sliced.ok());
+  AtlasBakeOptions bake;
+  bake.infer_radius = 16;
+  bool first = true;
+  for (const Eigen::Vector3d& at : {Eigen::Vector3d(0.0, -0.8, 0.0), Eigen::Vector3d(0.1, 0.5, 0.1)}) {
+    const RenderCamera camera = CameraAt(at);
+    const Image photo = Photograph(scene, camera).first;
+    ASSERT_TRUE((*whole)->Bake(Source(photo, camera), scene, bake).ok());
+    ASSERT_TRUE((*sliced)->BeginBake(Source(photo, camera), scene, bake).ok());
+    EXPECT_TRUE((*sliced)->bake_pending());
+    int slices = 0, part_way = 0;
+    while ((*sliced)->bake_pending()) {
+      (*sliced)->ContinueBake(20000);
+      ++slices;
+      if (first && part_way == 0 && (*sliced)->bake_pending()) {
+        // The charts are accumulated first, then resolved: part way, some of the texels this image
+        // textures show it, not all.
+        part_way = (*sliced)->ReadAtlas()->second.CountValid();
+        if (part_way > 0) {
+          EXPECT_LT(part_way, (*whole)->ReadAtlas()->second.CountValid());
+          EXPECT_GT(Draw(**sliced, scene, camera).textured.CountValid(), 0);
+        }
+      }
+    }
+    EXPECT_TRUE(!first || part_way > 0);
+    first = false;
+    EXPECT_GT(slices, 3);
+    EXPECT_FALSE((*whole)->bake_pending());
+    const auto [whole_image, whole_mask] = *(*whole)->ReadAtlas();
+    const auto [sliced_image, sliced_mask] = *(*sliced)->ReadAtlas();
+    EXPECT_GT(whole_mask.CountValid(), 0);
+    EXPECT_EQ(cv::norm(whole_image.mat(), sliced_image.mat(), cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::countNonZero(whole_mask.mat() != sliced_mask.mat()), 0);
+  }
+}
+
 // Culling parts and charts outside the view on the CPU leaves the drawn image as it was.
 TEST_F(AtlasRendererTest, CullingInTheDrawDoesNotChangeTheImage) {
   const model::SceneSnapshot scene = Scene(true);
