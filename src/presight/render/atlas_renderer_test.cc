@@ -103,10 +103,11 @@ model::SceneSnapshot Scene(bool with_box,
   return snapshot;
 }
 
-photometry::TextureAtlas Layout(const model::SceneSnapshot& snapshot, double texel_size) {
+photometry::TextureAtlas Layout(const model::SceneSnapshot& snapshot, double texel_size,
+                                const photometry::AtlasOptions& options = {}) {
   std::vector<photometry::AtlasPart> parts;
   for (const model::PosedPart& part : snapshot.parts) parts.push_back({part.part_id, part.mesh, texel_size, nullptr});
-  auto atlas = photometry::BuildTextureAtlas(parts);
+  auto atlas = photometry::BuildTextureAtlas(parts, options);
   EXPECT_TRUE(atlas.ok()) << atlas.error().message();
   return *atlas;
 }
@@ -153,6 +154,19 @@ class AtlasRendererTest : public ::testing::Test {
     draw.shading = Shading::kUnlit;
     EXPECT_TRUE(atlas.Draw(snapshot, camera, draw, /*fill_untextured_with_model=*/false, *target_).ok());
     return {*target_->ReadColour(), *target_->ReadTexturedMask(), *target_->ReadPartIds()};
+  }
+
+  // Two atlas renderers over one layout of `scene` in many small charts, to compare two ways of baking.
+  std::pair<std::unique_ptr<AtlasRenderer>, std::unique_ptr<AtlasRenderer>> TwinsWithManyCharts(
+      const model::SceneSnapshot& scene) {
+    photometry::AtlasOptions options;
+    options.max_edge = 0.2;
+    const photometry::TextureAtlas layout = Layout(scene, 0.01, options);
+    auto first = AtlasRenderer::Create(layout, scene);
+    auto second = AtlasRenderer::Create(layout, scene);
+    EXPECT_TRUE(first.ok() && second.ok());
+    if (!first.ok() || !second.ok()) return {};
+    return {std::move(*first), std::move(*second)};
   }
 
   std::unique_ptr<EglContext> context_;
@@ -549,28 +563,21 @@ TEST_F(AtlasRendererTest, TexelsSeenEarlierKeepTheirColourOutOfView) {
 // of every part in view and resolving all of it.
 TEST_F(AtlasRendererTest, CullingChartsDoesNotChangeTheBake) {
   const model::SceneSnapshot scene = Scene(true);
-  photometry::AtlasOptions options;
-  options.max_edge = 0.2;
-  std::vector<photometry::AtlasPart> parts;
-  for (const model::PosedPart& part : scene.parts) parts.push_back({part.part_id, part.mesh, 0.01, nullptr});
-  auto layout = photometry::BuildTextureAtlas(parts, options);
-  ASSERT_TRUE(layout.ok()) << layout.error().message();
-  auto culled = AtlasRenderer::Create(*layout, scene);
-  auto full = AtlasRenderer::Create(*layout, scene);
-  ASSERT_TRUE(culled.ok() && full.ok());
+  auto [culled, full] = TwinsWithManyCharts(scene);
+  ASSERT_TRUE(culled && full);
   AtlasBakeOptions all_charts;
   all_charts.cull_charts = false;
   for (const Eigen::Vector3d& at : {Eigen::Vector3d(0.0, -0.8, 0.0), Eigen::Vector3d(0.1, 0.5, 0.1)}) {
     const RenderCamera camera = CameraAt(at);
     const Image photo = Photograph(scene, camera).first;
-    ASSERT_TRUE((*culled)->Bake(Source(photo, camera), scene, {}).ok());
-    ASSERT_TRUE((*full)->Bake(Source(photo, camera), scene, all_charts).ok());
-    const AtlasStats culled_stats = (*culled)->stats();
+    ASSERT_TRUE(culled->Bake(Source(photo, camera), scene, {}).ok());
+    ASSERT_TRUE(full->Bake(Source(photo, camera), scene, all_charts).ok());
+    const AtlasStats culled_stats = culled->stats();
     EXPECT_GT(culled_stats.charts_baked, 0);
-    EXPECT_LT(culled_stats.charts_baked, (*full)->stats().charts_baked);
-    EXPECT_LE((*full)->stats().charts_baked, culled_stats.charts);
-    const auto [culled_image, culled_mask] = *(*culled)->ReadAtlas();
-    const auto [full_image, full_mask] = *(*full)->ReadAtlas();
+    EXPECT_LT(culled_stats.charts_baked, full->stats().charts_baked);
+    EXPECT_LE(full->stats().charts_baked, culled_stats.charts);
+    const auto [culled_image, culled_mask] = *culled->ReadAtlas();
+    const auto [full_image, full_mask] = *full->ReadAtlas();
     EXPECT_GT(culled_mask.CountValid(), 0);
     EXPECT_EQ(cv::norm(culled_image.mat(), full_image.mat(), cv::NORM_INF), 0.0);
     EXPECT_EQ(cv::countNonZero(culled_mask.mat() != full_mask.mat()), 0);
@@ -581,44 +588,37 @@ TEST_F(AtlasRendererTest, CullingChartsDoesNotChangeTheBake) {
 // leaves, inference included; a draw part way shows the charts resolved so far.
 TEST_F(AtlasRendererTest, ABakeInSlicesGivesTheAtlasOfOneBake) {
   const model::SceneSnapshot scene = Scene(true);
-  photometry::AtlasOptions options;
-  options.max_edge = 0.2;  // many charts
-  std::vector<photometry::AtlasPart> parts;
-  for (const model::PosedPart& part : scene.parts) parts.push_back({part.part_id, part.mesh, 0.01, nullptr});
-  auto layout = photometry::BuildTextureAtlas(parts, options);
-  ASSERT_TRUE(layout.ok()) << layout.error().message();
-  auto whole = AtlasRenderer::Create(*layout, scene);
-  auto sliced = AtlasRenderer::Create(*layout, scene);
-  ASSERT_TRUE(whole.ok() && sliced.ok());
+  auto [whole, sliced] = TwinsWithManyCharts(scene);
+  ASSERT_TRUE(whole && sliced);
   AtlasBakeOptions bake;
   bake.infer_radius = 16;
   bool first = true;
   for (const Eigen::Vector3d& at : {Eigen::Vector3d(0.0, -0.8, 0.0), Eigen::Vector3d(0.1, 0.5, 0.1)}) {
     const RenderCamera camera = CameraAt(at);
     const Image photo = Photograph(scene, camera).first;
-    ASSERT_TRUE((*whole)->Bake(Source(photo, camera), scene, bake).ok());
-    ASSERT_TRUE((*sliced)->BeginBake(Source(photo, camera), scene, bake).ok());
-    EXPECT_TRUE((*sliced)->bake_pending());
+    ASSERT_TRUE(whole->Bake(Source(photo, camera), scene, bake).ok());
+    ASSERT_TRUE(sliced->BeginBake(Source(photo, camera), scene, bake).ok());
+    EXPECT_TRUE(sliced->bake_pending());
     int slices = 0, part_way = 0;
-    while ((*sliced)->bake_pending()) {
-      (*sliced)->ContinueBake(20000);
+    while (sliced->bake_pending()) {
+      sliced->ContinueBake(20000);
       ++slices;
-      if (first && part_way == 0 && (*sliced)->bake_pending()) {
+      if (first && part_way == 0 && sliced->bake_pending()) {
         // The charts are accumulated first, then resolved: part way, some of the texels this image
         // textures show it, not all.
-        part_way = (*sliced)->ReadAtlas()->second.CountValid();
+        part_way = sliced->ReadAtlas()->second.CountValid();
         if (part_way > 0) {
-          EXPECT_LT(part_way, (*whole)->ReadAtlas()->second.CountValid());
-          EXPECT_GT(Draw(**sliced, scene, camera).textured.CountValid(), 0);
+          EXPECT_LT(part_way, whole->ReadAtlas()->second.CountValid());
+          EXPECT_GT(Draw(*sliced, scene, camera).textured.CountValid(), 0);
         }
       }
     }
     EXPECT_TRUE(!first || part_way > 0);
     first = false;
     EXPECT_GT(slices, 3);
-    EXPECT_FALSE((*whole)->bake_pending());
-    const auto [whole_image, whole_mask] = *(*whole)->ReadAtlas();
-    const auto [sliced_image, sliced_mask] = *(*sliced)->ReadAtlas();
+    EXPECT_FALSE(whole->bake_pending());
+    const auto [whole_image, whole_mask] = *whole->ReadAtlas();
+    const auto [sliced_image, sliced_mask] = *sliced->ReadAtlas();
     EXPECT_GT(whole_mask.CountValid(), 0);
     EXPECT_EQ(cv::norm(whole_image.mat(), sliced_image.mat(), cv::NORM_INF), 0.0);
     EXPECT_EQ(cv::countNonZero(whole_mask.mat() != sliced_mask.mat()), 0);
