@@ -97,6 +97,13 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
   PRESIGHT_ASSIGN_OR_RETURN(auto display, predict::PredictiveDisplay::Create(local_scene));
   PRESIGHT_ASSIGN_OR_RETURN(auto target, render::RenderTarget::Create(session.display_width, session.display_height));
   const CameraModel display_camera = eval::DisplayCamera(left->model, session.display_width, session.display_height);
+  {
+    // The shaders an arriving image needs, compiled now rather than while the display must keep its rate.
+    PRESIGHT_ASSIGN_OR_RETURN(const model::SceneSnapshot at_start, local_scene.Snapshot(initial));
+    const model::PosedCamera* camera = at_start.FindCamera(left->name);
+    if (camera != nullptr) PRESIGHT_TRY(display->WarmUp(left->model, camera->world_from_camera));
+    render::FinishGpu();
+  }
 
   // The recording.
   std::optional<transport::Recorder> recorder;

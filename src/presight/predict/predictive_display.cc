@@ -268,6 +268,37 @@ bool PredictiveDisplay::receiving() const {
   return atlas_ && atlas_->bake_pending();
 }
 
+Status PredictiveDisplay::WarmUp(const CameraModel& camera, const Rigid3& world_from_camera) {
+  PRESIGHT_TRY(camera.Validate());
+  if (atlas_) atlas_->FinishBake();
+  PRESIGHT_ASSIGN_OR_RETURN(const model::SceneSnapshot snapshot, scene_->Snapshot(scene_->InitialState()));
+  render::RenderCamera source_view;
+  source_view.model = render::UndistortedCamera(camera);
+  source_view.world_from_camera = world_from_camera;
+  if (!source_target_ || source_target_->width() != camera.width || source_target_->height() != camera.height) {
+    PRESIGHT_ASSIGN_OR_RETURN(source_target_, render::RenderTarget::Create(camera.width, camera.height));
+  }
+  // As Receive draws the first image (nothing to predict it from) and the later ones.
+  render::DrawOptions draw = options_.projective.draw;
+  draw.write_depth = true;
+  draw.write_ids = true;
+  PRESIGHT_TRY(renderer_->DrawModel(snapshot, source_view, draw, *source_target_));
+  if (!atlas_ || options_.texturing != Texturing::kAtlas) return OkStatus();
+  render::ProjectiveOptions projective = options_.projective;
+  projective.fill_untextured_with_model = options_.monitor_enabled && options_.calibrate_model_colours;
+  projective.draw.write_depth = true;
+  projective.draw.write_ids = true;
+  PRESIGHT_TRY(DrawWith(options_.texturing, snapshot, source_view, projective, *source_target_));
+  // Every pixel masked out: the bake discards every texel, and the resolve and the inference give each
+  // texel again what the accumulation, unchanged, gives it.
+  render::SourceImage nothing;
+  nothing.image = Image(camera.width, camera.height, PixelFormat::kRgb8);
+  nothing.valid = Mask(camera.width, camera.height, false);
+  nothing.camera = camera;
+  nothing.world_from_camera = world_from_camera;
+  return atlas_->Bake(nothing, snapshot, BakeOptions());
+}
+
 Result<ReceiveResult> PredictiveDisplay::BeginReceive(const ReceivedImage& image) {
   // The prediction below is drawn from the memory as the last image left it.
   if (atlas_) atlas_->FinishBake();

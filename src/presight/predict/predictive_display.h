@@ -167,6 +167,13 @@ class PredictiveDisplay {
   Result<ReceiveResult> BeginReceive(const ReceivedImage& image);
   void ContinueReceive(int64_t texels);
   bool receiving() const;
+  // Draws once, from a camera like the one images will come from (`camera` at `world_from_camera`, the
+  // model at its initial state), what receiving an image draws: the model view, the monitor's prediction,
+  // and with the texture-space memory a bake of an image whose every pixel is masked out, which adds
+  // nothing. llvmpipe compiles each shader when it is first drawn (a few hundred milliseconds in all),
+  // so a display calls this before it must keep its frame rate. What the display shows does not change.
+  // Errors: an invalid camera.
+  Status WarmUp(const CameraModel& camera, const Rigid3& world_from_camera);
 
   Status Render(double t_p, const render::RenderCamera& view, render::RenderTarget& target);
   // Render with a given texturing, whatever the options chose (both memories are kept), e.g. to

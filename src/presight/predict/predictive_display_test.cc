@@ -253,6 +253,41 @@ TEST_P(PredictiveDisplayTest, ReceivingInStepsShowsWhatReceivingAtOnceShows) {
   EXPECT_EQ(cv::norm(expected.mat(), target_->ReadColour()->mat(), cv::NORM_INF), 0.0);
 }
 
+// Warming the shaders up changes nothing the display shows, holds or reports.
+TEST_P(PredictiveDisplayTest, WarmingUpChangesNothingTheDisplayShows) {
+  auto warmed = PredictiveDisplay::Create(scene_, Options());
+  auto plain = PredictiveDisplay::Create(scene_, Options());
+  ASSERT_TRUE(warmed.ok() && plain.ok());
+  for (PredictiveDisplay* display : {warmed->get(), plain->get()}) {
+    ASSERT_TRUE(display->AddCommandedJoints(0.0, ArmAway()).ok());
+    ASSERT_TRUE(display->AddCommandedJoints(5.0, ArmAway()).ok());
+    ASSERT_TRUE(display->Receive(Received(0.5, ArmAway())).ok());
+  }
+  const render::RenderCamera camera = Camera();
+  ASSERT_TRUE((*warmed)->WarmUp(camera.model, camera.world_from_camera).ok());
+  if (GetParam() == Texturing::kAtlas) {
+    const auto [warmed_atlas, warmed_seen] = *(*warmed)->atlas()->ReadAtlas();
+    const auto [plain_atlas, plain_seen] = *(*plain)->atlas()->ReadAtlas();
+    EXPECT_GT(plain_seen.CountValid(), 0);
+    EXPECT_EQ(cv::norm(warmed_atlas.mat(), plain_atlas.mat(), cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::countNonZero(warmed_seen.mat() != plain_seen.mat()), 0);
+  }
+  auto warmed_next = (*warmed)->Receive(Received(1.5, ArmAway()));
+  auto plain_next = (*plain)->Receive(Received(1.5, ArmAway()));
+  ASSERT_TRUE(warmed_next.ok() && plain_next.ok());
+  EXPECT_EQ(warmed_next->keyframes, plain_next->keyframes);
+  ASSERT_TRUE(warmed_next->accuracy.has_value() && plain_next->accuracy.has_value());
+  EXPECT_EQ(warmed_next->accuracy->psnr_db, plain_next->accuracy->psnr_db);
+  ASSERT_TRUE((*plain)->Render(3.0, camera, *target_).ok());
+  const Image expected = *target_->ReadColour();
+  ASSERT_TRUE((*warmed)->Render(3.0, camera, *target_).ok());
+  EXPECT_EQ(cv::norm(expected.mat(), target_->ReadColour()->mat(), cv::NORM_INF), 0.0);
+
+  CameraModel bad = camera.model;
+  bad.fx = -1.0;
+  EXPECT_FALSE((*warmed)->WarmUp(bad, camera.world_from_camera).ok());
+}
+
 TEST_P(PredictiveDisplayTest, TextureMemoryKeepsWhatTheNewestImageDoesNotSee) {
   auto display = PredictiveDisplay::Create(scene_, Options());
   ASSERT_TRUE(display.ok()) << display.error().message();
