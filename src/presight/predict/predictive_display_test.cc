@@ -139,6 +139,19 @@ class PredictiveDisplayTest : public ::testing::TestWithParam<Texturing> {
     return options;
   }
 
+  // Two displays with the arm commanded away from 0 to 5 s, to compare two ways of using one.
+  std::pair<std::unique_ptr<PredictiveDisplay>, std::unique_ptr<PredictiveDisplay>> TwinsWithTheArmAway() {
+    auto first = PredictiveDisplay::Create(scene_, Options());
+    auto second = PredictiveDisplay::Create(scene_, Options());
+    EXPECT_TRUE(first.ok() && second.ok());
+    if (!first.ok() || !second.ok()) return {};
+    for (PredictiveDisplay* display : {first->get(), second->get()}) {
+      EXPECT_TRUE(display->AddCommandedJoints(0.0, ArmAway()).ok());
+      EXPECT_TRUE(display->AddCommandedJoints(5.0, ArmAway()).ok());
+    }
+    return {std::move(*first), std::move(*second)};
+  }
+
   std::unique_ptr<render::EglContext> context_;
   model::Scene scene_;
   std::unique_ptr<render::SceneRenderer> truth_renderer_;
@@ -224,68 +237,59 @@ TEST_P(PredictiveDisplayTest, TheArmMaskKeepsTheArmOffTheBackground) {
 
 // Receiving in steps (BeginReceive, then ContinueReceive until done) shows what Receive shows.
 TEST_P(PredictiveDisplayTest, ReceivingInStepsShowsWhatReceivingAtOnceShows) {
-  auto at_once = PredictiveDisplay::Create(scene_, Options());
-  auto in_steps = PredictiveDisplay::Create(scene_, Options());
-  ASSERT_TRUE(at_once.ok() && in_steps.ok());
-  for (PredictiveDisplay* display : {at_once->get(), in_steps->get()}) {
-    ASSERT_TRUE(display->AddCommandedJoints(0.0, ArmAway()).ok());
-    ASSERT_TRUE(display->AddCommandedJoints(5.0, ArmAway()).ok());
-  }
+  auto [at_once, in_steps] = TwinsWithTheArmAway();
+  ASSERT_TRUE(at_once && in_steps);
   int steps = 0;
   for (const double t_r : {0.5, 1.5}) {
-    auto whole = (*at_once)->Receive(Received(t_r, ArmAway()));
+    auto whole = at_once->Receive(Received(t_r, ArmAway()));
     ASSERT_TRUE(whole.ok()) << whole.error().message();
-    auto begun = (*in_steps)->BeginReceive(Received(t_r, ArmAway()));
+    auto begun = in_steps->BeginReceive(Received(t_r, ArmAway()));
     ASSERT_TRUE(begun.ok()) << begun.error().message();
     EXPECT_EQ(begun->keyframes, whole->keyframes);
     EXPECT_EQ(begun->accuracy.has_value(), whole->accuracy.has_value());
-    while ((*in_steps)->receiving()) {
-      (*in_steps)->ContinueReceive(4096);
+    while (in_steps->receiving()) {
+      in_steps->ContinueReceive(4096);
       ++steps;
     }
-    EXPECT_FALSE((*at_once)->receiving());
+    EXPECT_FALSE(at_once->receiving());
   }
   // Only the texture-space memory bakes, and so only it has steps.
   EXPECT_EQ(steps > 2, GetParam() == Texturing::kAtlas);
-  ASSERT_TRUE((*at_once)->Render(3.0, Camera(), *target_).ok());
+  ASSERT_TRUE(at_once->Render(3.0, Camera(), *target_).ok());
   const Image expected = *target_->ReadColour();
-  ASSERT_TRUE((*in_steps)->Render(3.0, Camera(), *target_).ok());
+  ASSERT_TRUE(in_steps->Render(3.0, Camera(), *target_).ok());
   EXPECT_EQ(cv::norm(expected.mat(), target_->ReadColour()->mat(), cv::NORM_INF), 0.0);
 }
 
 // Warming the shaders up changes nothing the display shows, holds or reports.
 TEST_P(PredictiveDisplayTest, WarmingUpChangesNothingTheDisplayShows) {
-  auto warmed = PredictiveDisplay::Create(scene_, Options());
-  auto plain = PredictiveDisplay::Create(scene_, Options());
-  ASSERT_TRUE(warmed.ok() && plain.ok());
-  for (PredictiveDisplay* display : {warmed->get(), plain->get()}) {
-    ASSERT_TRUE(display->AddCommandedJoints(0.0, ArmAway()).ok());
-    ASSERT_TRUE(display->AddCommandedJoints(5.0, ArmAway()).ok());
-    ASSERT_TRUE(display->Receive(Received(0.5, ArmAway())).ok());
-  }
+  auto [warmed, plain] = TwinsWithTheArmAway();
+  ASSERT_TRUE(warmed && plain);
+  ASSERT_TRUE(warmed->Receive(Received(0.5, ArmAway())).ok());
+  ASSERT_TRUE(plain->Receive(Received(0.5, ArmAway())).ok());
   const render::RenderCamera camera = Camera();
-  ASSERT_TRUE((*warmed)->WarmUp(camera.model, camera.world_from_camera).ok());
+  ASSERT_TRUE(warmed->WarmUp(camera.model, camera.world_from_camera).ok());
   if (GetParam() == Texturing::kAtlas) {
-    const auto [warmed_atlas, warmed_seen] = *(*warmed)->atlas()->ReadAtlas();
-    const auto [plain_atlas, plain_seen] = *(*plain)->atlas()->ReadAtlas();
+    const auto [warmed_atlas, warmed_seen] = *warmed->atlas()->ReadAtlas();
+    const auto [plain_atlas, plain_seen] = *plain->atlas()->ReadAtlas();
     EXPECT_GT(plain_seen.CountValid(), 0);
     EXPECT_EQ(cv::norm(warmed_atlas.mat(), plain_atlas.mat(), cv::NORM_INF), 0.0);
     EXPECT_EQ(cv::countNonZero(warmed_seen.mat() != plain_seen.mat()), 0);
   }
-  auto warmed_next = (*warmed)->Receive(Received(1.5, ArmAway()));
-  auto plain_next = (*plain)->Receive(Received(1.5, ArmAway()));
+  auto warmed_next = warmed->Receive(Received(1.5, ArmAway()));
+  auto plain_next = plain->Receive(Received(1.5, ArmAway()));
   ASSERT_TRUE(warmed_next.ok() && plain_next.ok());
   EXPECT_EQ(warmed_next->keyframes, plain_next->keyframes);
   ASSERT_TRUE(warmed_next->accuracy.has_value() && plain_next->accuracy.has_value());
   EXPECT_EQ(warmed_next->accuracy->psnr_db, plain_next->accuracy->psnr_db);
-  ASSERT_TRUE((*plain)->Render(3.0, camera, *target_).ok());
+  ASSERT_TRUE(plain->Render(3.0, camera, *target_).ok());
   const Image expected = *target_->ReadColour();
-  ASSERT_TRUE((*warmed)->Render(3.0, camera, *target_).ok());
+  ASSERT_TRUE(warmed->Render(3.0, camera, *target_).ok());
   EXPECT_EQ(cv::norm(expected.mat(), target_->ReadColour()->mat(), cv::NORM_INF), 0.0);
 
   CameraModel bad = camera.model;
   bad.fx = -1.0;
-  EXPECT_FALSE((*warmed)->WarmUp(bad, camera.world_from_camera).ok());
+  EXPECT_FALSE(warmed->WarmUp(bad, camera.world_from_camera).ok());
 }
 
 TEST_P(PredictiveDisplayTest, TextureMemoryKeepsWhatTheNewestImageDoesNotSee) {
