@@ -965,8 +965,9 @@ void AtlasRenderer::ContinueBake(int64_t texels) {
       rects_of = part_id;
     }
     taken += ChartTexels(*rects, chart);
-    if (slice_.empty() || slice_.back().first != part_id)
+    if (slice_.empty() || slice_.back().first != part_id) {
       slice_.emplace_back(part_id, std::vector<std::pair<int, int>>{});
+    }
     std::vector<std::pair<int, int>>& slice_runs = slice_.back().second;
     if (!slice_runs.empty() && slice_runs.back().first + slice_runs.back().second == chart) {
       ++slice_runs.back().second;
@@ -1024,8 +1025,7 @@ Status AtlasRenderer::BeginBake(const SourceImage& source, const model::SceneSna
   glTextureSubImage2D(source_texture_, 0, 0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, scratch_rgba_.data);
   PRESIGHT_TRY(DrawVisibility(snapshot_at_capture, visibility_camera));
 
-  // Every chart of every part in view, blended into the accumulation: new = (w c, w) + older_weight old.
-  // The charts of every part in view, blended into the accumulation (Accumulate).
+  // The charts of every part in view, to be blended into the accumulation (Accumulate).
   bake_camera_ = source.camera;
   bake_visibility_ = visibility_camera.model;
   bake_near_plane_ = source.near_plane;
@@ -1326,7 +1326,7 @@ Result<std::pair<Image, Mask>> AtlasRenderer::ReadAtlas() const {
   cv::mixChannels(&rgba, 1, &rgb, 1, from_to, 3);
   cv::Mat alpha;
   cv::extractChannel(rgba, alpha, 3);
-  Mask textured(cv::Mat(alpha > 191));  // seen (1), not inferred (1/2)
+  Mask textured(cv::Mat(alpha > kSeenAlpha));  // seen (1), not inferred (1/2)
   return std::make_pair(std::move(colour), std::move(textured));
 }
 

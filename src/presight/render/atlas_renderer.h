@@ -136,9 +136,10 @@ class AtlasRenderer {
   // hundreds of milliseconds): BeginBake uploads the image, draws its visibility map and finds the
   // charts in view; each ContinueBake then blends the next of them into the accumulation or, once all
   // are, resolves and infers over the next of them, about `texels` texels of their rectangles (at least
-  // one part or chart), until bake_pending() is false; FinishBake does the rest at once. The atlas then is the one Bake
-  // makes. A Draw in between shows the charts resolved so far with the new image and the others as before. BeginBake,
-  // Bake, Forget and ForgetAll first finish a pending bake. Errors: those of Bake.
+  // one part or chart), until bake_pending() is false; FinishBake does the rest at once. The atlas
+  // then is the one Bake makes. A Draw in between shows the charts resolved so far with the new image
+  // and the others as before. BeginBake, Bake, Forget and ForgetAll first finish a pending bake.
+  // Errors: those of Bake.
   Status BeginBake(const SourceImage& source, const model::SceneSnapshot& snapshot_at_capture,
                    const AtlasBakeOptions& options);
   void ContinueBake(int64_t texels);

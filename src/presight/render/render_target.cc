@@ -147,11 +147,6 @@ Status RenderTarget::ReadAlpha(cv::Mat& alpha) const {
   return OkStatus();
 }
 
-namespace {
-constexpr int kTexturedAlpha = 63;  // above: alpha 1/2 (inferred) or 1 (seen)
-constexpr int kSeenAlpha = 191;     // above: alpha 1 (seen)
-}  // namespace
-
 Result<Mask> RenderTarget::ReadTexturedMask() const {
   cv::Mat alpha;
   PRESIGHT_TRY(ReadAlpha(alpha));

@@ -55,6 +55,11 @@ std::optional<FaceId> DecodeFaceId(int32_t code);
 // timing measures the whole rendering work with it.
 void FinishGpu();
 
+// 8-bit alpha codes of the atlas (the display atlas's texels, and a draw's colour from them): above
+// kTexturedAlpha a texel or pixel is seen or inferred (alpha 1/2 or 1), above kSeenAlpha seen (alpha 1).
+inline constexpr int kTexturedAlpha = 63;
+inline constexpr int kSeenAlpha = 191;
+
 // The pixels of a draw that an image textured (seen or inferred) and, of those, the ones it saw.
 struct TextureMasks {
   Mask textured;
