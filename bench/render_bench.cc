@@ -319,8 +319,27 @@ int main(int argc, char** argv) {
   if (argc > 5 && std::string(argv[5]) == "session" && workcell.ok()) {
     auto shown = presight::predict::PredictiveDisplay::Create(*workcell, {});
     if (!shown.ok() || !renderer.SetImage(frame_image).ok()) return 1;
+    // One image received first, as in a session: the atlas holds texels an image saw.
+    presight::predict::ReceivedImage received;
+    received.image = *photo;
+    received.camera = source_camera;
+    received.world_from_camera = world_from_source;
+    received.joints = workcell->InitialState().robot_q;
+    if (auto got = (*shown)->Receive(received); !got.ok()) {
+      std::fprintf(stderr, "render_bench: %s\n", got.error().message().c_str());
+      return 1;
+    }
     bool bad = false;
     const Timing t = TimeFrames(frames, [&] { bad |= !(*shown)->Render(0.0, display, target).ok(); });
+    // The main thread's part of a frame: llvmpipe bins the whole frame there before its threads shade any pixel.
+    std::vector<double> submit_ms;
+    for (int i = 0; i < frames; ++i) {
+      const auto start = std::chrono::steady_clock::now();
+      bad |= !(*shown)->Render(0.0, display, target).ok();
+      submit_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      glFinish();
+    }
+    const double submit_p50 = Summarize(std::move(submit_ms)).p50;
     // What the rasterizer shades: llvmpipe runs the fragment shader on whole 4x4 blocks, so a block on a
     // triangle's edge or behind nearer surfaces costs lanes that no pixel shows.
     GLuint queries[2] = {0, 0};
@@ -340,11 +359,13 @@ int main(int argc, char** argv) {
     const Timing moved = TimeFrames(frames, [&] { bad |= !(*shown)->Render(1.0, display, target).ok(); });
     if (bad) return 1;
     std::printf(
-        "session display %.2f ms p50 (cpu %.2f), arm moved %.2f ms p50 (cpu %.2f), quad %.2f ms p50 (cpu %.2f)\n",
-        t.p50, t.cpu_mean, moved.p50, moved.cpu_mean, q.p50, q.cpu_mean);
+        "session display %.2f ms p50 (cpu %.2f; submit %.2f), arm moved %.2f ms p50 (cpu %.2f), quad %.2f ms p50 "
+        "(cpu %.2f)\n",
+        t.p50, t.cpu_mean, submit_p50, moved.p50, moved.cpu_mean, q.p50, q.cpu_mean);
     if (const render::AtlasRenderer* a = (*shown)->atlas()) {
-      std::printf("session atlas %dx%d, scale %.2f, occupancy %.2f, %d charts drawn\n", a->stats().width,
-                  a->stats().height, a->atlas().scale, a->stats().occupancy, a->stats().charts_drawn);
+      std::printf("session atlas %dx%d, scale %.2f, occupancy %.2f, %d charts drawn in %d draw calls (arm moved)\n",
+                  a->stats().width, a->stats().height, a->atlas().scale, a->stats().occupancy, a->stats().charts_drawn,
+                  a->stats().draw_calls);
     }
     const double pixels = static_cast<double>(width) * height;
     std::printf("fragment shader lanes per pixel %.2f, depth-test passes per pixel %.2f\n", invocations / pixels,

@@ -18,9 +18,6 @@ namespace {
 
 // Gutter texels take the colour of the nearest chart texel within this many texels.
 constexpr int kRedirectRadius = 3;
-// A display draw culls the charts of parts with at least this many atlas triangles on the CPU (smaller
-// parts are culled whole, by their bounds).
-constexpr int kCullChartsFrom = 64;
 
 // The irradiance model of photometry/irradiance_model.h, for the vertex shaders that relight moved
 // parts: Relight(a_position, a_normal, from, to) is (H(to) / H(from))^(1/gamma), clamped to [1/4, 4],
@@ -357,13 +354,26 @@ void main() { o_z = vec4(v_z, 0.0, 0.0, 0.0); }
 // The draw is compiled per variant (AtlasRenderer::DrawProgram, built when first used): RELIGHT carries the relighting
 // factor of a moved part, CONSTANT draws a part the atlas does not hold in one colour, SURFACE writes the camera depth,
 // the weight and the ids besides the colour (an operator's screen needs colour alone), FILL_WITH_MODEL shows the
-// model's own colour where no image saw a texel. On llvmpipe every varying and output costs per fragment, so each draw
-// carries only what it uses.
+// model's own colour where no image saw a texel, BATCH draws many parts in one call, each vertex taking its part's
+// matrix and fill gain from a uniform block by the slot it carries. On llvmpipe every varying and output costs per
+// fragment, so each draw carries only what it uses.
 constexpr const char* kDrawVertexShader = R"(
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
+#if BATCH
+// The batch's vertices carry their part's slot: its matrix and fill gain (AtlasRenderer::Draw).
+layout(location = 3) in float a_slot;
+layout(std140, binding = 1) uniform BatchParts {
+  mat4 clip_from_part[BATCH_SLOTS];
+  vec4 fill_gain[BATCH_SLOTS];
+} u_batch;
+#if FILL_WITH_MODEL
+flat out vec3 v_fill_gain;
+#endif
+#else
 uniform mat4 u_clip_from_part;
+#endif
 #if !CONSTANT
 out vec2 v_uv;
 #endif
@@ -384,7 +394,15 @@ void main() {
 #if SURFACE
   v_z = dot(u_camera_z_from_part.xyz, a_position) + u_camera_z_from_part.w;
 #endif
+#if BATCH
+  const int slot = int(a_slot);
+#if FILL_WITH_MODEL
+  v_fill_gain = u_batch.fill_gain[slot].rgb;
+#endif
+  gl_Position = u_batch.clip_from_part[slot] * vec4(a_position, 1.0);
+#else
   gl_Position = u_clip_from_part * vec4(a_position, 1.0);
+#endif
 }
 )";
 constexpr const char* kDrawFragmentShader = R"(
@@ -406,8 +424,12 @@ layout(location = 2) out ivec2 o_ids;
 uniform int u_part_id;
 uniform int u_face_base;
 #endif
-#if FILL_WITH_MODEL
+#if FILL_WITH_MODEL && BATCH
+flat in vec3 v_fill_gain;
+#define FILL_GAIN v_fill_gain
+#elif FILL_WITH_MODEL
 uniform vec3 u_fill_gain;  // on the model's own colour of texels no image saw
+#define FILL_GAIN u_fill_gain
 #else
 uniform vec3 u_clear;
 #endif
@@ -427,7 +449,7 @@ void main() {
 #if FILL_WITH_MODEL
   // The gain is for the model's colour: the share of texels with alpha 0 (exactly so for a mix of one
   // kind of texel with another).
-  o_colour = vec4(clamp(t.rgb * mix(u_fill_gain, vec3(1.0), min(2.0 * t.a, 1.0)), 0.0, 1.0), textured);
+  o_colour = vec4(clamp(t.rgb * mix(FILL_GAIN, vec3(1.0), min(2.0 * t.a, 1.0)), 0.0, 1.0), textured);
 #else
   o_colour = vec4(t.a > 0.0 ? t.rgb : u_clear, textured);
 #endif
@@ -547,6 +569,62 @@ AtlasRenderer::~AtlasRenderer() {
   glDeleteFramebuffers(static_cast<GLsizei>(std::size(framebuffers)), framebuffers);
   glDeleteRenderbuffers(1, &visibility_depth_);
   glDeleteVertexArrays(1, &empty_vertex_array_);
+  glDeleteVertexArrays(1, &batch_vertex_array_);
+  const unsigned buffers[] = {batch_vertex_buffer_, batch_index_buffer_, batch_uniforms_};
+  glDeleteBuffers(static_cast<GLsizei>(std::size(buffers)), buffers);
+}
+
+Status AtlasRenderer::BuildBatch() {
+  // A slot's matrix and fill gain take 5 vec4 of the uniform block.
+  GLint block_bytes = 0;
+  glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &block_bytes);
+  const int capacity = std::min(static_cast<int>(block_bytes / (5 * 4 * sizeof(float))), 1024);
+  std::vector<float> vertices;
+  std::vector<unsigned> indices;
+  for (const photometry::AtlasPartLayout& layout : atlas_.parts) {
+    if (static_cast<int>(batch_parts_.size()) >= capacity) break;
+    if (source_mesh_of_part_.count(layout.part_id) == 0) continue;
+    const model::TriangleMesh& mesh = *layout.mesh;
+    const int slot = static_cast<int>(batch_parts_.size());
+    const auto base = static_cast<unsigned>(vertices.size() / 9);
+    batch_parts_[layout.part_id] = {slot, static_cast<int>(indices.size()), 3 * mesh.triangle_count()};
+    for (int i = 0; i < mesh.vertex_count(); ++i) {
+      const Eigen::Vector3f& p = mesh.positions[i];
+      const Eigen::Vector3f n = i < static_cast<int>(mesh.normals.size()) ? mesh.normals[i] : Eigen::Vector3f::UnitZ();
+      const Eigen::Vector2f& uv = mesh.uvs[i];
+      vertices.insert(vertices.end(),
+                      {p.x(), p.y(), p.z(), n.x(), n.y(), n.z(), uv.x(), uv.y(), static_cast<float>(slot)});
+    }
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      for (int k = 0; k < 3; ++k) indices.push_back(base + static_cast<unsigned>(t[k]));
+    }
+  }
+  batch_slots_ = static_cast<int>(batch_parts_.size());
+  if (batch_slots_ == 0) return OkStatus();
+  glCreateBuffers(1, &batch_vertex_buffer_);
+  glNamedBufferStorage(batch_vertex_buffer_, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)), vertices.data(),
+                       0);
+  glCreateBuffers(1, &batch_index_buffer_);
+  glNamedBufferStorage(batch_index_buffer_, static_cast<GLsizeiptr>(indices.size() * sizeof(unsigned)), indices.data(),
+                       0);
+  glCreateVertexArrays(1, &batch_vertex_array_);
+  glVertexArrayVertexBuffer(batch_vertex_array_, 0, batch_vertex_buffer_, 0, 9 * sizeof(float));
+  glVertexArrayElementBuffer(batch_vertex_array_, batch_index_buffer_);
+  const GLuint offsets[4] = {0, 3 * sizeof(float), 6 * sizeof(float), 8 * sizeof(float)};
+  const GLint sizes[4] = {3, 3, 2, 1};
+  for (GLuint attribute = 0; attribute < 4; ++attribute) {
+    glEnableVertexArrayAttrib(batch_vertex_array_, attribute);
+    glVertexArrayAttribFormat(batch_vertex_array_, attribute, sizes[attribute], GL_FLOAT, GL_FALSE, offsets[attribute]);
+    glVertexArrayAttribBinding(batch_vertex_array_, attribute, 0);
+  }
+  batch_staging_.assign(static_cast<std::size_t>(batch_slots_) * 20, 0.0f);
+  glCreateBuffers(1, &batch_uniforms_);
+  glNamedBufferData(batch_uniforms_, static_cast<GLsizeiptr>(batch_staging_.size() * sizeof(float)),
+                    batch_staging_.data(), GL_DYNAMIC_DRAW);
+  if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
+    return Error(ErrorCode::kInternal, StringPrintf("atlas renderer: the batch's buffers (GL error 0x%x)", error));
+  }
+  return OkStatus();
 }
 
 Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::TextureAtlas atlas,
@@ -745,6 +823,7 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
     r->charts_ += mesh.triangle_count();
     r->resolve_rects_[layout.part_id] = std::make_shared<const model::TriangleMesh>(std::move(rects));
   }
+  PRESIGHT_TRY(r->BuildBatch());
   r->ClearAccumulation();
   PRESIGHT_TRY(r->Resolve(0));
   return r;
@@ -1182,12 +1261,15 @@ Result<const GlProgram*> AtlasRenderer::DrawProgram(int variant) {
   const bool surface = (variant & kDrawSurface) != 0;
   const bool relight = (variant & kDrawRelight) != 0;
   const bool constant = (variant & kDrawConstant) != 0;
+  const bool batch = (variant & kDrawBatch) != 0;
+  PRESIGHT_CHECK(!batch || !(surface || relight || constant), "a batch draws colour alone, of atlas parts not relit");
   const std::string prelude = StringPrintf(
-      "#version 450 core\n#define FILL_WITH_MODEL %d\n#define SURFACE %d\n#define RELIGHT %d\n#define CONSTANT %d\n",
-      fill, surface, relight, constant);
+      "#version 450 core\n#define FILL_WITH_MODEL %d\n#define SURFACE %d\n#define RELIGHT %d\n#define CONSTANT %d\n"
+      "#define BATCH %d\n#define BATCH_SLOTS %d\n",
+      fill, surface, relight, constant, batch, std::max(batch_slots_, 1));
   const std::string vertex = std::string(kRelightGlsl) + kDrawVertexShader;
-  const std::string name =
-      StringPrintf("atlas draw (fill %d, surface %d, relight %d, constant %d)", fill, surface, relight, constant);
+  const std::string name = StringPrintf("atlas draw (fill %d, surface %d, relight %d, constant %d, batch %d)", fill,
+                                        surface, relight, constant, batch);
   PRESIGHT_ASSIGN_OR_RETURN(program, GlProgram::Build(name, prelude, vertex.c_str(), kDrawFragmentShader));
   glProgramUniform1i(program.id(), program.Uniform("u_atlas"), 0);
   if (relight) UploadLamps(program);
@@ -1237,6 +1319,7 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   const Rigid3 camera_from_world = camera.world_from_camera.Inverse();
   draw_order_.clear();
   charts_drawn_ = 0;
+  draw_calls_ = 0;
   for (int i = 0; i < static_cast<int>(snapshot_now.parts.size()); ++i) {
     const model::PosedPart& part = snapshot_now.parts[i];
     if (part.mesh == nullptr || part.mesh->triangles.empty()) continue;
@@ -1244,30 +1327,98 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     draw_order_.emplace_back(static_cast<float>(centre.squaredNorm()), i);
   }
   std::sort(draw_order_.begin(), draw_order_.end());
-  const std::vector<model::Material>* materials = snapshot_now.materials.get();
-  float matrix[16];
+  // What to draw, nearest first: parts outside the view are not sent to the rasterizer at all; the back faces of a
+  // closed mesh are hidden behind its front faces, never drawn. The batch's slots get their matrices and gains.
+  const bool batching = draw_batching_ && batch_slots_ > 0 && (base_variant & kDrawSurface) == 0;
+  int slots_used = 0;
+  draw_items_.clear();
   for (const auto& [distance, index] : draw_order_) {
     const model::PosedPart& part = snapshot_now.parts[index];
+    const Rigid3 camera_from_part = camera_from_world * part.world_from_part;
+    if (draw_culling_ && !MayBeInView(part.mesh->Bounds(), camera_from_part, camera.model, camera.near_plane)) continue;
     const photometry::AtlasPartLayout* layout = atlas_.Find(part.part_id);
     const auto source_mesh = source_mesh_of_part_.find(part.part_id);
     const bool in_atlas =
         layout != nullptr && source_mesh != source_mesh_of_part_.end() && source_mesh->second == part.mesh.get();
-    const Rigid3 camera_from_part = camera_from_world * part.world_from_part;
-    // Parts, and the charts of large parts, outside the view are not sent to the rasterizer at all.
-    if (draw_culling_ && !MayBeInView(part.mesh->Bounds(), camera_from_part, camera.model, camera.near_plane)) continue;
-    const bool cull_charts = draw_culling_ && in_atlas && layout->mesh->triangle_count() >= kCullChartsFrom;
-    if (cull_charts) {
-      VisibleRuns(*layout, camera_from_part, camera.model, camera.near_plane, /*facing=*/false);
-      if (runs_.empty()) continue;
+    DrawItem item;
+    item.index = index;
+    item.cull = draw.cull_back_faces || (draw_culling_ && in_atlas && closed_parts_.count(part.part_id) != 0);
+    const auto batched = batching && in_atlas && !Moved(part.part_id, part.world_from_part)
+                             ? batch_parts_.find(part.part_id)
+                             : batch_parts_.end();
+    if (batched != batch_parts_.end()) {
+      item.slot = batched->second.slot;
+      float* slot = batch_staging_.data() + 16 * item.slot;
+      StoreMatrix(clip_from_camera * camera_from_part.ToMatrix(), slot);
+      const Eigen::Vector3f& fill_gain = FillGain(part.part_id);
+      float* gain = batch_staging_.data() + 16 * batch_slots_ + 4 * item.slot;
+      gain[0] = fill_gain.x(), gain[1] = fill_gain.y(), gain[2] = fill_gain.z();
+      slots_used = std::max(slots_used, item.slot + 1);
     }
-    const bool relit = in_atlas && Moved(part.part_id, part.world_from_part);
-    const int variant = base_variant | (in_atlas ? 0 : kDrawConstant) | (relit ? kDrawRelight : 0);
+    draw_items_.push_back(item);
+  }
+  if (slots_used > 0) {
+    // The matrices of the slots used, then every gain.
+    glNamedBufferSubData(batch_uniforms_, 0, static_cast<GLsizeiptr>(16 * slots_used * sizeof(float)),
+                         batch_staging_.data());
+    glNamedBufferSubData(batch_uniforms_, static_cast<GLintptr>(16 * batch_slots_ * sizeof(float)),
+                         static_cast<GLsizeiptr>(4 * batch_slots_ * sizeof(float)),
+                         batch_staging_.data() + 16 * batch_slots_);
+    glBindBufferBase(GL_UNIFORM_BUFFER, 1, batch_uniforms_);
+  }
+  auto set_culling = [&culling](bool cull) {
+    if (cull == culling) return;
+    if (cull) {
+      glEnable(GL_CULL_FACE);
+    } else {
+      glDisable(GL_CULL_FACE);
+    }
+    culling = cull;
+  };
+  auto use = [&](int variant) -> Status {
     PRESIGHT_ASSIGN_OR_RETURN(const GlProgram* wanted, DrawProgram(variant));
     if (wanted != program) {
       program = wanted;
       glUseProgram(program->id());
       glUniform3f(program->Uniform("u_clear"), draw.clear_srgb.x(), draw.clear_srgb.y(), draw.clear_srgb.z());
     }
+    return OkStatus();
+  };
+  float matrix[16];
+  const std::vector<model::Material>* materials = snapshot_now.materials.get();
+  for (std::size_t item = 0; item < draw_items_.size();) {
+    const DrawItem& first = draw_items_[item];
+    if (first.slot >= 0) {
+      // A run of batched parts with the same face culling: one call.
+      std::size_t end = item;
+      run_counts_.clear();
+      run_offsets_.clear();
+      for (; end < draw_items_.size() && draw_items_[end].slot >= 0 && draw_items_[end].cull == first.cull; ++end) {
+        const BatchPart& part = batch_parts_.at(snapshot_now.parts[draw_items_[end].index].part_id);
+        run_counts_.push_back(part.index_count);
+        run_offsets_.push_back(
+            reinterpret_cast<const void*>(static_cast<std::uintptr_t>(part.first_index) * sizeof(unsigned)));
+        charts_drawn_ += part.index_count / 3;
+      }
+      PRESIGHT_TRY(use(base_variant | kDrawBatch));
+      set_culling(first.cull);
+      glBindVertexArray(batch_vertex_array_);
+      glMultiDrawElements(GL_TRIANGLES, run_counts_.data(), GL_UNSIGNED_INT, run_offsets_.data(),
+                          static_cast<GLsizei>(run_counts_.size()));
+      ++draw_calls_;
+      item = end;
+      continue;
+    }
+    ++item;
+    const model::PosedPart& part = snapshot_now.parts[first.index];
+    const photometry::AtlasPartLayout* layout = atlas_.Find(part.part_id);
+    const auto source_mesh = source_mesh_of_part_.find(part.part_id);
+    const bool in_atlas =
+        layout != nullptr && source_mesh != source_mesh_of_part_.end() && source_mesh->second == part.mesh.get();
+    const Rigid3 camera_from_part = camera_from_world * part.world_from_part;
+    const bool relit = in_atlas && Moved(part.part_id, part.world_from_part);
+    const int variant = base_variant | (in_atlas ? 0 : kDrawConstant) | (relit ? kDrawRelight : 0);
+    PRESIGHT_TRY(use(variant));
     const Eigen::Matrix4d m = camera_from_part.ToMatrix();
     StoreMatrix(clip_from_camera * m, matrix);
     glUniformMatrix4fv(program->Uniform("u_clip_from_part"), 1, GL_FALSE, matrix);
@@ -1291,25 +1442,12 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
       glUniform3f(program->Uniform("u_constant"), LinearToSrgb(albedo.x()), LinearToSrgb(albedo.y()),
                   LinearToSrgb(albedo.z()));
     }
-    // The back faces of a closed mesh are hidden behind its front faces: never drawn.
-    const bool cull = draw.cull_back_faces || (draw_culling_ && in_atlas && closed_parts_.count(part.part_id) != 0);
-    if (cull != culling) {
-      if (cull) {
-        glEnable(GL_CULL_FACE);
-      } else {
-        glDisable(GL_CULL_FACE);
-      }
-      culling = cull;
-    }
+    set_culling(first.cull);
     const MeshBuffers& buffers = cache_.Mesh(in_atlas ? layout->mesh : part.mesh);
     glBindVertexArray(buffers.vertex_array);
-    if (cull_charts) {
-      MultiDraw(runs_, 3);
-      for (const auto& run : runs_) charts_drawn_ += run.second;
-    } else {
-      charts_drawn_ += buffers.index_count / 3;
-      glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
-    }
+    charts_drawn_ += buffers.index_count / 3;
+    glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
+    ++draw_calls_;
   }
   glBindVertexArray(0);
   ++frames_;
@@ -1339,6 +1477,7 @@ AtlasStats AtlasRenderer::stats() const {
   s.parts_baked = parts_baked_;
   s.charts_baked = charts_baked_;
   s.charts_drawn = charts_drawn_;
+  s.draw_calls = draw_calls_;
   s.charts = charts_;
   s.occupancy = atlas_.occupancy;
   return s;

@@ -107,6 +107,7 @@ struct AtlasStats {
   int parts_baked = 0;     // parts in view in the last bake
   int charts_baked = 0;    // charts (atlas triangles) drawn in the last bake
   int charts_drawn = 0;    // atlas triangles sent to the rasterizer by the last Draw (after culling)
+  int draw_calls = 0;      // draw calls the last Draw made (a batch of parts counts once)
   int charts = 0;          // in the atlas
   double occupancy = 0.0;  // of the layout
 };
@@ -173,10 +174,16 @@ class AtlasRenderer {
     const auto gain = fill_gain_.find(part_id);
     return gain != fill_gain_.end() ? gain->second : default_fill_gain_;
   }
-  // Draw culls, on the CPU, the parts outside the camera's view and the charts outside it of parts of
-  // many triangles, and in the rasterizer the back faces of parts whose mesh is closed (hidden behind
-  // its front faces); on by default; off draws everything, for comparison: the image is the same.
+  // Draw culls, on the CPU, the parts outside the camera's view (not their charts: testing each chart costs
+  // more than the rasterizer's own rejection of the few it would remove), and in the rasterizer the back faces
+  // of parts whose mesh is closed (hidden behind its front faces); on by default; off draws everything, for
+  // comparison: the image is the same.
   void set_draw_culling(bool on) { draw_culling_ = on; }
+  // A frame that writes colour alone draws the atlas parts that are not relit in one batch: one call for each
+  // run of them in the nearest-first order with the same face culling, instead of one per part (llvmpipe spends
+  // about 15 us of the main thread on each call before it shades a pixel). On by default; off draws each part
+  // alone, for comparison: the image is the same.
+  void set_draw_batching(bool on) { draw_batching_ = on; }
 
  private:
   AtlasRenderer() = default;
@@ -213,6 +220,30 @@ class AtlasRenderer {
   std::map<int, const model::TriangleMesh*> source_mesh_of_part_;  // the mesh each layout was built from
   std::set<int> closed_parts_;  // parts whose mesh is closed (TriangleMesh::IsClosed): back faces culled
   bool draw_culling_ = true;
+  bool draw_batching_ = true;
+  // The batch: every atlas part's layout mesh (up to batch_slots_ parts) in one vertex array, each vertex with
+  // its part's slot (a float after position, normal and uv), and a uniform block of each slot's matrix and fill
+  // gain, written by each Draw for the parts it batches.
+  struct BatchPart {
+    int slot = 0;
+    int first_index = 0;
+    int index_count = 0;
+  };
+  Status BuildBatch();
+  std::map<int, BatchPart> batch_parts_;  // by part id
+  int batch_slots_ = 0;
+  unsigned batch_vertex_array_ = 0;
+  unsigned batch_vertex_buffer_ = 0;
+  unsigned batch_index_buffer_ = 0;
+  unsigned batch_uniforms_ = 0;
+  std::vector<float> batch_staging_;  // the uniform block's contents
+  // A Draw's parts in the order drawn: snapshot index, batch slot (-1: drawn alone), face culling.
+  struct DrawItem {
+    int index = 0;
+    int slot = -1;
+    bool cull = false;
+  };
+  std::vector<DrawItem> draw_items_;
   std::map<int, Eigen::Vector3f> fill_gain_;
   Eigen::Vector3f default_fill_gain_ = Eigen::Vector3f::Ones();
   bool relight_ = false;
@@ -260,7 +291,8 @@ class AtlasRenderer {
   static constexpr int kDrawSurface = 2;   // depth, weight and ids besides the colour
   static constexpr int kDrawRelight = 4;   // a moved part, relit
   static constexpr int kDrawConstant = 8;  // a part the atlas does not hold, in its material's colour
-  static constexpr int kDrawVariants = 16;
+  static constexpr int kDrawBatch = 16;    // many parts in one call (colour only, not relit, atlas parts)
+  static constexpr int kDrawVariants = 32;
   Result<const GlProgram*> DrawProgram(int variant);
   std::array<GlProgram, kDrawVariants> draw_programs_;
   unsigned accumulation_ = 0;  // RGBA16F
@@ -286,6 +318,7 @@ class AtlasRenderer {
   int parts_baked_ = 0;
   int charts_baked_ = 0;
   int charts_drawn_ = 0;
+  int draw_calls_ = 0;
   int charts_ = 0;
 };
 
