@@ -113,6 +113,10 @@ TEST(Cli, DemoRunsTheClosedLoopEndToEnd) {
   EXPECT_LT(presight["untextured_fraction"].get<double>() + presight["inferred_fraction"].get<double>(), 1.0);
   EXPECT_EQ(d2["inferred_fraction"].get<double>(), 0.0);
   EXPECT_GT(rt["frame_ms_p50"].get<double>(), 0.0);
+  // The quad of the frame-time target, timed beside every frame and again alone after the session.
+  for (const auto& frame : rt["frames"]) EXPECT_GT(frame["quad_ms"].get<double>(), 0.0);
+  EXPECT_GT(metrics["quad_ms_p50"].get<double>(), 0.0);
+  EXPECT_GT(metrics["quad_alone_ms_p50"].get<double>(), 0.0);
   EXPECT_GT(rt["receive_ms_p50"].get<double>(), 0.0);
   EXPECT_GE(rt["receive_ms_p99"].get<double>(), rt["receive_ms_p50"].get<double>());
   EXPECT_FALSE(metrics["pose_errors"].empty());
@@ -139,6 +143,8 @@ TEST(Cli, EvalPrintsTheTableAsJson) {
     EXPECT_TRUE(m.contains("inferred_fraction")) << method;
   }
   EXPECT_GT(table["delays"][1]["methods"]["presight"]["frame_ms_p99"].get<double>(), 0.0);
+  EXPECT_GT(table["quad_ms_p50"].get<double>(), 0.0);
+  EXPECT_GT(table["quad_alone_ms_p50"].get<double>(), 0.0);
 }
 
 TEST(Cli, EvalRefusesBadDelays) {

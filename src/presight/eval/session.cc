@@ -210,6 +210,14 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
   PRESIGHT_ASSIGN_OR_RETURN(auto target, render::RenderTarget::Create(config.display_width, config.display_height));
   PRESIGHT_ASSIGN_OR_RETURN(auto reprojection_target,
                             render::RenderTarget::Create(config.display_width, config.display_height));
+  // The frame-time target's baseline: a full-screen textured quad of a display-size image.
+  PRESIGHT_ASSIGN_OR_RETURN(auto quad, render::SceneRenderer::Create());
+  {
+    Image picture(config.display_width, config.display_height, PixelFormat::kRgb8);
+    cv::randu(picture.mat(), 0, 255);
+    PRESIGHT_TRY(quad->SetImage(picture));
+  }
+  std::vector<double> quad_ms;  // timed beside each frame
 
   // One simulator for the site's camera and the truth, so that they share the lighting cache.
   sim::RenderOptions site_options;
@@ -366,6 +374,16 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       op.frame_ms.push_back(record.presight_ms);
       PRESIGHT_ASSIGN_OR_RETURN(shown[3], target->ReadColour());
       PRESIGHT_ASSIGN_OR_RETURN(const render::TextureMasks presight_masks, target->ReadTextureMasks());
+      // The baseline of the frame-time target, timed as the frame is: a full-screen textured quad at the
+      // display size, after kWarmFrames untimed ones, right after the frame, so that both meet the same
+      // state of the caches and of the machine.
+      for (int k = 0; k < kWarmFrames; ++k) PRESIGHT_TRY(quad->DrawImage(*target));
+      render::FinishGpu();
+      const Stopwatch quad_draw;
+      PRESIGHT_TRY(quad->DrawImage(*target));
+      render::FinishGpu();
+      record.quad_ms = 1e3 * quad_draw.ElapsedSeconds();
+      quad_ms.push_back(record.quad_ms);
       const Mask& presight_textured = presight_masks.textured;
       PRESIGHT_ASSIGN_OR_RETURN(record.scores[3], Score(shown[3], truth.image, UntexturedFraction(presight_textured)));
       record.scores[3].inferred_fraction =
@@ -443,12 +461,8 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
     result.round_trips.push_back(std::move(op.result));
   }
 
-  // The baseline of the frame-time target: a full-screen textured quad at the display size.
+  // The same quad drawn 30 times in a row after the session (the first 5 untimed).
   {
-    PRESIGHT_ASSIGN_OR_RETURN(auto quad, render::SceneRenderer::Create());
-    Image picture(config.display_width, config.display_height, PixelFormat::kRgb8);
-    cv::randu(picture.mat(), 0, 255);
-    PRESIGHT_TRY(quad->SetImage(picture));
     std::vector<double> ms;
     for (int i = 0; i < 30; ++i) {
       const Stopwatch draw;
@@ -456,8 +470,9 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       render::FinishGpu();
       if (i >= 5) ms.push_back(1e3 * draw.ElapsedSeconds());
     }
-    result.quad_ms_p50 = Percentile(ms, 0.5);
+    result.quad_alone_ms_p50 = Percentile(ms, 0.5);
   }
+  result.quad_ms_p50 = Percentile(quad_ms, 0.5);
   result.wall_seconds = wall.ElapsedSeconds();
   return result;
 }

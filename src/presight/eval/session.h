@@ -96,6 +96,7 @@ struct FrameRecord {
   double image_time = 0.0;  // [s] t_r of the newest usable image (NaN before the first)
   std::array<MethodScore, kMethodCount> scores;
   double presight_ms = 0.0;  // the display's draw time for this frame (GPU finished)
+  double quad_ms = 0.0;      // a full-screen textured quad's, drawn as the frame is, right after it
 };
 
 struct SampleFrame {
@@ -128,8 +129,12 @@ struct SessionResult {
   std::vector<SampleFrame> samples;          // main round trip
   std::vector<predict::InjectedPoseError> pose_errors;
   std::vector<std::string> events;  // the site's task events, described
-  double quad_ms_p50 = 0.0;         // a full-screen textured quad at the display size, same context
-  std::string renderer;             // the OpenGL renderer string
+  // A full-screen textured quad at the display size, in the same context: timed beside each frame as the
+  // frame is (after as many untimed draws, so both meet the same caches and machine), p50 over every
+  // round trip's frames; and drawn 30 times in a row after the session.
+  double quad_ms_p50 = 0.0;
+  double quad_alone_ms_p50 = 0.0;
+  std::string renderer;  // the OpenGL renderer string
   double wall_seconds = 0.0;
 };
 

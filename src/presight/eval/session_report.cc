@@ -59,6 +59,7 @@ std::string SessionMetricsJson(const SessionResult& result) {
   root["renderer"] = result.renderer;
   root["wall_seconds"] = result.wall_seconds;
   root["quad_ms_p50"] = result.quad_ms_p50;
+  root["quad_alone_ms_p50"] = result.quad_alone_ms_p50;
   nlohmann::json round_trips = nlohmann::json::array();
   for (const RoundTripResult& rt : result.round_trips) {
     nlohmann::json j;
@@ -73,8 +74,10 @@ std::string SessionMetricsJson(const SessionResult& result) {
     for (Method m : kMethods) j["methods"][MethodName(m)] = ScoreJson(rt.mean[static_cast<int>(m)]);
     nlohmann::json frames = nlohmann::json::array();
     for (const FrameRecord& f : rt.frames) {
-      nlohmann::json fj = {
-          {"t_p", f.t_p}, {"image_age_s", Number(f.t_p - f.image_time)}, {"presight_ms", f.presight_ms}};
+      nlohmann::json fj = {{"t_p", f.t_p},
+                           {"image_age_s", Number(f.t_p - f.image_time)},
+                           {"presight_ms", f.presight_ms},
+                           {"quad_ms", f.quad_ms}};
       for (Method m : kMethods) fj[MethodName(m)] = ScoreJson(f.scores[static_cast<int>(m)]);
       frames.push_back(fj);
     }
@@ -108,7 +111,10 @@ std::string SessionTableJson(const SessionResult& result) {
     row["methods"]["presight"]["receive_ms_p99"] = rt.receive_ms_p99;
     table.push_back(row);
   }
-  return nlohmann::json({{"delays", table}, {"quad_ms_p50", result.quad_ms_p50}}).dump(2) + "\n";
+  return nlohmann::json(
+             {{"delays", table}, {"quad_ms_p50", result.quad_ms_p50}, {"quad_alone_ms_p50", result.quad_alone_ms_p50}})
+             .dump(2) +
+         "\n";
 }
 
 Status WriteSessionReport(const SessionResult& result, const std::filesystem::path& dir) {
@@ -205,9 +211,10 @@ Status WriteSessionReport(const SessionResult& result, const std::filesystem::pa
     report.AddHeading("Frame time");
     report.AddParagraph(
         StringPrintf("presight's display draw at %dx%d: p50 %.2f ms, p99 %.2f ms; a full-screen "
-                     "textured quad in the same context: %.2f ms (ratio %.2f).",
+                     "textured quad in the same context, timed beside each frame as the frame is: %.2f ms p50 "
+                     "(ratio %.2f); the quad drawn 30 times in a row after the session: %.2f ms.",
                      c.display_width, c.display_height, main.frame_ms_p50, main.frame_ms_p99, result.quad_ms_p50,
-                     result.quad_ms_p50 > 0 ? main.frame_ms_p50 / result.quad_ms_p50 : 0.0));
+                     result.quad_ms_p50 > 0 ? main.frame_ms_p50 / result.quad_ms_p50 : 0.0, result.quad_alone_ms_p50));
     PRESIGHT_TRY(report.AddChart(HistogramSpec("presight frame time", "frame time [ms]", ms, 1.0)));
 
     std::vector<SeriesPoint> monitor;
