@@ -588,35 +588,26 @@ Status AtlasRenderer::BuildBatch() {
     const int slot = static_cast<int>(batch_parts_.size());
     const auto base = static_cast<unsigned>(vertices.size() / 9);
     batch_parts_[layout.part_id] = {slot, static_cast<int>(indices.size()), 3 * mesh.triangle_count()};
-    for (int i = 0; i < mesh.vertex_count(); ++i) {
-      const Eigen::Vector3f& p = mesh.positions[i];
-      const Eigen::Vector3f n = i < static_cast<int>(mesh.normals.size()) ? mesh.normals[i] : Eigen::Vector3f::UnitZ();
-      const Eigen::Vector2f& uv = mesh.uvs[i];
-      vertices.insert(vertices.end(),
-                      {p.x(), p.y(), p.z(), n.x(), n.y(), n.z(), uv.x(), uv.y(), static_cast<float>(slot)});
-    }
+    AppendInterleavedVertices(mesh, vertices, {static_cast<float>(slot)});
     for (const Eigen::Vector3i& t : mesh.triangles) {
       for (int k = 0; k < 3; ++k) indices.push_back(base + static_cast<unsigned>(t[k]));
     }
   }
   batch_slots_ = static_cast<int>(batch_parts_.size());
   if (batch_slots_ == 0) return OkStatus();
-  glCreateBuffers(1, &batch_vertex_buffer_);
-  glNamedBufferStorage(batch_vertex_buffer_, static_cast<GLsizeiptr>(vertices.size() * sizeof(float)), vertices.data(),
-                       0);
-  glCreateBuffers(1, &batch_index_buffer_);
-  glNamedBufferStorage(batch_index_buffer_, static_cast<GLsizeiptr>(indices.size() * sizeof(unsigned)), indices.data(),
-                       0);
-  glCreateVertexArrays(1, &batch_vertex_array_);
-  glVertexArrayVertexBuffer(batch_vertex_array_, 0, batch_vertex_buffer_, 0, 9 * sizeof(float));
-  glVertexArrayElementBuffer(batch_vertex_array_, batch_index_buffer_);
-  const GLuint offsets[4] = {0, 3 * sizeof(float), 6 * sizeof(float), 8 * sizeof(float)};
-  const GLint sizes[4] = {3, 3, 2, 1};
-  for (GLuint attribute = 0; attribute < 4; ++attribute) {
-    glEnableVertexArrayAttrib(batch_vertex_array_, attribute);
-    glVertexArrayAttribFormat(batch_vertex_array_, attribute, sizes[attribute], GL_FLOAT, GL_FALSE, offsets[attribute]);
-    glVertexArrayAttribBinding(batch_vertex_array_, attribute, 0);
-  }
+  // The parts' vertices in the cache's layout, each followed by its slot (attribute 3).
+  const auto buffer = [](const auto& data) {
+    unsigned name = 0;
+    glCreateBuffers(1, &name);
+    glNamedBufferStorage(name, static_cast<GLsizeiptr>(data.size() * sizeof(data[0])), data.data(), 0);
+    return name;
+  };
+  batch_vertex_buffer_ = buffer(vertices);
+  batch_index_buffer_ = buffer(indices);
+  batch_vertex_array_ = MakeInterleavedVertexArray(batch_vertex_buffer_, batch_index_buffer_, 1);
+  glEnableVertexArrayAttrib(batch_vertex_array_, 3);
+  glVertexArrayAttribFormat(batch_vertex_array_, 3, 1, GL_FLOAT, GL_FALSE, 8 * sizeof(float));
+  glVertexArrayAttribBinding(batch_vertex_array_, 3, 0);
   batch_staging_.assign(static_cast<std::size_t>(batch_slots_) * 20, 0.0f);
   glCreateBuffers(1, &batch_uniforms_);
   glNamedBufferData(batch_uniforms_, static_cast<GLsizeiptr>(batch_staging_.size() * sizeof(float)),
@@ -1342,10 +1333,11 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
         layout != nullptr && source_mesh != source_mesh_of_part_.end() && source_mesh->second == part.mesh.get();
     DrawItem item;
     item.index = index;
+    item.layout = in_atlas ? layout : nullptr;
+    item.relit = in_atlas && Moved(part.part_id, part.world_from_part);
+    item.camera_from_part = camera_from_part;
     item.cull = draw.cull_back_faces || (draw_culling_ && in_atlas && closed_parts_.count(part.part_id) != 0);
-    const auto batched = batching && in_atlas && !Moved(part.part_id, part.world_from_part)
-                             ? batch_parts_.find(part.part_id)
-                             : batch_parts_.end();
+    const auto batched = batching && in_atlas && !item.relit ? batch_parts_.find(part.part_id) : batch_parts_.end();
     if (batched != batch_parts_.end()) {
       item.slot = batched->second.slot;
       float* slot = batch_staging_.data() + 16 * item.slot;
@@ -1358,11 +1350,11 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     draw_items_.push_back(item);
   }
   if (slots_used > 0) {
-    // The matrices of the slots used, then every gain.
+    // The matrices, then the gains, of the slots up to the last one used.
     glNamedBufferSubData(batch_uniforms_, 0, static_cast<GLsizeiptr>(16 * slots_used * sizeof(float)),
                          batch_staging_.data());
     glNamedBufferSubData(batch_uniforms_, static_cast<GLintptr>(16 * batch_slots_ * sizeof(float)),
-                         static_cast<GLsizeiptr>(4 * batch_slots_ * sizeof(float)),
+                         static_cast<GLsizeiptr>(4 * slots_used * sizeof(float)),
                          batch_staging_.data() + 16 * batch_slots_);
     glBindBufferBase(GL_UNIFORM_BUFFER, 1, batch_uniforms_);
   }
@@ -1411,15 +1403,11 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     }
     ++item;
     const model::PosedPart& part = snapshot_now.parts[first.index];
-    const photometry::AtlasPartLayout* layout = atlas_.Find(part.part_id);
-    const auto source_mesh = source_mesh_of_part_.find(part.part_id);
-    const bool in_atlas =
-        layout != nullptr && source_mesh != source_mesh_of_part_.end() && source_mesh->second == part.mesh.get();
-    const Rigid3 camera_from_part = camera_from_world * part.world_from_part;
-    const bool relit = in_atlas && Moved(part.part_id, part.world_from_part);
+    const bool in_atlas = first.layout != nullptr;
+    const bool relit = first.relit;
     const int variant = base_variant | (in_atlas ? 0 : kDrawConstant) | (relit ? kDrawRelight : 0);
     PRESIGHT_TRY(use(variant));
-    const Eigen::Matrix4d m = camera_from_part.ToMatrix();
+    const Eigen::Matrix4d m = first.camera_from_part.ToMatrix();
     StoreMatrix(clip_from_camera * m, matrix);
     glUniformMatrix4fv(program->Uniform("u_clip_from_part"), 1, GL_FALSE, matrix);
     if ((variant & kDrawSurface) != 0) {
@@ -1443,7 +1431,7 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
                   LinearToSrgb(albedo.z()));
     }
     set_culling(first.cull);
-    const MeshBuffers& buffers = cache_.Mesh(in_atlas ? layout->mesh : part.mesh);
+    const MeshBuffers& buffers = cache_.Mesh(in_atlas ? first.layout->mesh : part.mesh);
     glBindVertexArray(buffers.vertex_array);
     charts_drawn_ += buffers.index_count / 3;
     glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);

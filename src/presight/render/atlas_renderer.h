@@ -222,8 +222,8 @@ class AtlasRenderer {
   bool draw_culling_ = true;
   bool draw_batching_ = true;
   // The batch: every atlas part's layout mesh (up to batch_slots_ parts) in one vertex array, each vertex with
-  // its part's slot (a float after position, normal and uv), and a uniform block of each slot's matrix and fill
-  // gain, written by each Draw for the parts it batches.
+  // its part's slot (a float after position, normal and uv), and a uniform block of each slot's matrix and
+  // fill gain, written by each Draw for the parts it batches.
   struct BatchPart {
     int slot = 0;
     int first_index = 0;
@@ -237,9 +237,13 @@ class AtlasRenderer {
   unsigned batch_index_buffer_ = 0;
   unsigned batch_uniforms_ = 0;
   std::vector<float> batch_staging_;  // the uniform block's contents
-  // A Draw's parts in the order drawn: snapshot index, batch slot (-1: drawn alone), face culling.
+  // A Draw's parts in the order drawn: snapshot index, its layout (null: the atlas does not hold it), whether
+  // it is relit, its pose, batch slot (-1: drawn alone), face culling.
   struct DrawItem {
     int index = 0;
+    const photometry::AtlasPartLayout* layout = nullptr;
+    bool relit = false;
+    Rigid3 camera_from_part;
     int slot = -1;
     bool cull = false;
   };

@@ -19,6 +19,39 @@ void DeleteMesh(MeshBuffers& buffers) {
 
 }  // namespace
 
+void AppendInterleavedVertices(const model::TriangleMesh& mesh, std::vector<float>& into,
+                               const std::vector<float>& extra) {
+  const std::size_t vertex_count = mesh.positions.size();
+  const std::size_t stride = 8 + extra.size();
+  const std::size_t start = into.size();
+  into.resize(start + vertex_count * stride);
+  for (std::size_t i = 0; i < vertex_count; ++i) {
+    float* v = into.data() + start + stride * i;
+    const Eigen::Vector3f& p = mesh.positions[i];
+    const Eigen::Vector3f n = i < mesh.normals.size() ? mesh.normals[i] : Eigen::Vector3f::UnitZ();
+    const Eigen::Vector2f uv = i < mesh.uvs.size() ? mesh.uvs[i] : Eigen::Vector2f::Zero();
+    v[0] = p.x(), v[1] = p.y(), v[2] = p.z();
+    v[3] = n.x(), v[4] = n.y(), v[5] = n.z();
+    v[6] = uv.x(), v[7] = uv.y();
+    std::copy(extra.begin(), extra.end(), v + 8);
+  }
+}
+
+unsigned MakeInterleavedVertexArray(unsigned vertex_buffer, unsigned index_buffer, int extra_floats) {
+  GLuint array = 0;
+  glCreateVertexArrays(1, &array);
+  glVertexArrayVertexBuffer(array, 0, vertex_buffer, 0, static_cast<GLsizei>((8 + extra_floats) * sizeof(float)));
+  glVertexArrayElementBuffer(array, index_buffer);
+  const GLuint offsets[3] = {0, 3 * sizeof(float), 6 * sizeof(float)};
+  const GLint sizes[3] = {3, 3, 2};
+  for (GLuint attribute = 0; attribute < 3; ++attribute) {
+    glEnableVertexArrayAttrib(array, attribute);
+    glVertexArrayAttribFormat(array, attribute, sizes[attribute], GL_FLOAT, GL_FALSE, offsets[attribute]);
+    glVertexArrayAttribBinding(array, attribute, 0);
+  }
+  return array;
+}
+
 GpuResourceCache::~GpuResourceCache() {
   for (auto& [key, entry] : meshes_) DeleteMesh(entry.buffers);
   for (auto& [key, entry] : textures_) glDeleteTextures(1, &entry.name);
@@ -30,17 +63,8 @@ const MeshBuffers& GpuResourceCache::Mesh(const std::shared_ptr<const model::Tri
   if (found != meshes_.end()) return found->second.buffers;
 
   const model::TriangleMesh& m = *mesh;
-  const std::size_t vertex_count = m.positions.size();
-  scratch_vertices_.resize(vertex_count * 8);
-  for (std::size_t i = 0; i < vertex_count; ++i) {
-    float* v = scratch_vertices_.data() + 8 * i;
-    const Eigen::Vector3f& p = m.positions[i];
-    const Eigen::Vector3f n = i < m.normals.size() ? m.normals[i] : Eigen::Vector3f::UnitZ();
-    const Eigen::Vector2f uv = i < m.uvs.size() ? m.uvs[i] : Eigen::Vector2f::Zero();
-    v[0] = p.x(), v[1] = p.y(), v[2] = p.z();
-    v[3] = n.x(), v[4] = n.y(), v[5] = n.z();
-    v[6] = uv.x(), v[7] = uv.y();
-  }
+  scratch_vertices_.clear();
+  AppendInterleavedVertices(m, scratch_vertices_);
   static_assert(sizeof(Eigen::Vector3i) == 3 * sizeof(GLuint));
 
   MeshBuffers buffers;
@@ -51,17 +75,7 @@ const MeshBuffers& GpuResourceCache::Mesh(const std::shared_ptr<const model::Tri
   glNamedBufferStorage(buffers.index_buffer, static_cast<GLsizeiptr>(m.triangles.size() * sizeof(Eigen::Vector3i)),
                        m.triangles.empty() ? nullptr : m.triangles.data(), 0);
   buffers.index_count = 3 * static_cast<int>(m.triangles.size());
-  glCreateVertexArrays(1, &buffers.vertex_array);
-  glVertexArrayVertexBuffer(buffers.vertex_array, 0, buffers.vertex_buffer, 0, 8 * sizeof(float));
-  glVertexArrayElementBuffer(buffers.vertex_array, buffers.index_buffer);
-  const GLuint offsets[3] = {0, 3 * sizeof(float), 6 * sizeof(float)};
-  const GLint sizes[3] = {3, 3, 2};
-  for (GLuint attribute = 0; attribute < 3; ++attribute) {
-    glEnableVertexArrayAttrib(buffers.vertex_array, attribute);
-    glVertexArrayAttribFormat(buffers.vertex_array, attribute, sizes[attribute], GL_FLOAT, GL_FALSE,
-                              offsets[attribute]);
-    glVertexArrayAttribBinding(buffers.vertex_array, attribute, 0);
-  }
+  buffers.vertex_array = MakeInterleavedVertexArray(buffers.vertex_buffer, buffers.index_buffer);
   ++mesh_uploads_;
   return meshes_.emplace(mesh.get(), MeshEntry{mesh, buffers}).first->second.buffers;
 }

@@ -39,6 +39,15 @@ struct GpuResourceCounts {
   int cached_textures = 0;
 };
 
+// The cache's vertex layout: `mesh`'s vertices appended to `into`, 8 floats each (position, normal, uv;
+// +z and 0 where the mesh has no normals or uvs), each followed by the `extra` floats.
+void AppendInterleavedVertices(const model::TriangleMesh& mesh, std::vector<float>& into,
+                               const std::vector<float>& extra = {});
+// A vertex array reading that layout (with `extra_floats` more per vertex, for the caller's own attributes)
+// from `vertex_buffer` at binding 0 (attribute 0 = position, 1 = normal, 2 = uv), with `index_buffer` as
+// its elements.
+unsigned MakeInterleavedVertexArray(unsigned vertex_buffer, unsigned index_buffer, int extra_floats = 0);
+
 class GpuResourceCache {
  public:
   GpuResourceCache() = default;
