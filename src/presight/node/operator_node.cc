@@ -366,14 +366,18 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
       if (pending_poses.count(it->first) != 0) chosen = it;
       ++it;
     }
-    if (display->receiving()) {
-      const Stopwatch work;
-      display->ContinueReceive(options.bake_slice_texels);
-      render::FinishGpu();
+    // One step of the display's work on an image: counted, and its image's total once it is done.
+    const auto receive_step = [&](const Stopwatch& work) {
       const double ms = 1e3 * work.ElapsedSeconds();
       receive_step_ms.push_back(ms);
       receive_work_ms += ms;
       if (!display->receiving()) receive_ms.push_back(receive_work_ms);
+    };
+    if (display->receiving()) {
+      const Stopwatch work;
+      display->ContinueReceive(options.bake_slice_texels);
+      render::FinishGpu();
+      receive_step(work);
     } else if (chosen != pending_images.end()) {
       for (auto it = pending_images.begin(); it != chosen;) {
         ++report.images_skipped;
@@ -393,13 +397,11 @@ Result<OperatorReport> RunOperator(const OperatorOptions& options, const std::at
         received.image = std::move(*decoded);
         received.world_from_camera = FromPoseMessage(pose->second);
         received.joints = measured.At(t_r);
+        receive_work_ms = 0.0;
         const Stopwatch work;
         auto got = display->BeginReceive(received);
         render::FinishGpu();
-        const double ms = 1e3 * work.ElapsedSeconds();
-        receive_step_ms.push_back(ms);
-        receive_work_ms = ms;
-        if (!display->receiving()) receive_ms.push_back(receive_work_ms);
+        receive_step(work);
         if (got.ok()) {
           newest_image = t_r;
           ++report.images_received;
