@@ -442,16 +442,15 @@ void main() {
 #if RELIGHT
   t.rgb *= v_relight;
 #endif
-  // Alpha: 1 where mostly texels an image saw (alpha 1) contribute, 1/2 where inferred texels (alpha
-  // 1/2) or a seen texel's smaller share do, 0 where only texels that hold the model's colour do
-  // (RenderTarget::ReadSeenMask, ReadTexturedMask).
-  float textured = t.a > 0.75 ? 1.0 : (t.a > 0.0 ? 0.5 : 0.0);
+  // Alpha: the filtered alpha of the texels, 1 where texels an image saw (alpha 1) make it, 1/2 where inferred
+  // texels (alpha 1/2) do, 0 where only texels that hold the model's colour do, and what the filter mixes between
+  // (RenderTarget::ReadSeenMask and ReadTexturedMask read more than 3/4 as seen, more than 0 as textured).
 #if FILL_WITH_MODEL
   // The gain is for the model's colour: the share of texels with alpha 0 (exactly so for a mix of one
   // kind of texel with another).
-  o_colour = vec4(clamp(t.rgb * mix(FILL_GAIN, vec3(1.0), min(2.0 * t.a, 1.0)), 0.0, 1.0), textured);
+  o_colour = vec4(clamp(t.rgb * mix(FILL_GAIN, vec3(1.0), min(2.0 * t.a, 1.0)), 0.0, 1.0), t.a);
 #else
-  o_colour = vec4(t.a > 0.0 ? t.rgb : u_clear, textured);
+  o_colour = vec4(t.a > 0.0 ? t.rgb : u_clear, t.a);
 #endif
 #if SURFACE
   o_surface = vec2(v_z, t.a);
@@ -1288,23 +1287,8 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
       }
     }
   }
-  target.BindAndClear(draw.clear_srgb, draw.write_depth, draw.write_ids);
   const int base_variant =
       (fill_untextured_with_model ? kDrawFill : 0) | (draw.write_depth || draw.write_ids ? kDrawSurface : 0);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_GREATER);
-  glDepthMask(GL_TRUE);
-  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
-  glDisable(GL_BLEND);
-  glFrontFace(GL_CW);
-  glCullFace(GL_BACK);
-  bool culling = draw.cull_back_faces;
-  if (culling) {
-    glEnable(GL_CULL_FACE);
-  } else {
-    glDisable(GL_CULL_FACE);
-  }
-  glBindTextureUnit(0, display_);
   const GlProgram* program = nullptr;
   const Eigen::Matrix4d clip_from_camera = ClipFromCamera(camera.model, camera.near_plane, camera.far_plane);
   const Rigid3 camera_from_world = camera.world_from_camera.Inverse();
@@ -1350,7 +1334,9 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     draw_items_.push_back(item);
   }
   if (slots_used > 0) {
-    // The matrices, then the gains, of the slots up to the last one used.
+    // The matrices, then the gains, of the slots up to the last one used. Written before the target is cleared:
+    // llvmpipe waits for the frames that read this buffer before it writes it, and a clear already recorded would
+    // then run as a pass of its own over the whole target instead of in each tile as the tile is drawn.
     glNamedBufferSubData(batch_uniforms_, 0, static_cast<GLsizeiptr>(16 * slots_used * sizeof(float)),
                          batch_staging_.data());
     glNamedBufferSubData(batch_uniforms_, static_cast<GLintptr>(16 * batch_slots_ * sizeof(float)),
@@ -1358,6 +1344,21 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
                          batch_staging_.data() + 16 * batch_slots_);
     glBindBufferBase(GL_UNIFORM_BUFFER, 1, batch_uniforms_);
   }
+  target.BindAndClear(draw.clear_srgb, draw.write_depth, draw.write_ids);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_GREATER);
+  glDepthMask(GL_TRUE);
+  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+  glDisable(GL_BLEND);
+  glFrontFace(GL_CW);
+  glCullFace(GL_BACK);
+  bool culling = draw.cull_back_faces;
+  if (culling) {
+    glEnable(GL_CULL_FACE);
+  } else {
+    glDisable(GL_CULL_FACE);
+  }
+  glBindTextureUnit(0, display_);
   auto set_culling = [&culling](bool cull) {
     if (cull == culling) return;
     if (cull) {

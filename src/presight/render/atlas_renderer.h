@@ -37,9 +37,9 @@
 // Draw: the model at t_p, every part with its atlas mesh and one bilinear lookup in the display atlas.
 // The target's weight channel holds the lookup's alpha (> 0: textured from an image, 0: never seen);
 // untextured pixels show the model's colour (fill_untextured_with_model) or the clear colour. The
-// colour's alpha classifies the pixel (RenderTarget::ReadTexturedMask, ReadSeenMask): 1 where the
-// lookup's alpha is above 3/4 (mostly texels an image saw), 1/2 where it is above 0 (inferred texels,
-// or a seen texel's share at the edge of an unseen region), 0 where neither contributes. Parts the
+// colour's alpha is the lookup's, which classifies the pixel (RenderTarget::ReadTexturedMask, ReadSeenMask):
+// seen above 3/4 (mostly texels an image saw), textured above 0 (inferred texels, or a seen texel's share at
+// the edge of an unseen region), untextured at 0 where neither contributes. Parts the
 // atlas does not hold (or whose mesh differs from the one it was built from) are drawn in their
 // material's constant colour, untextured.
 //

@@ -71,9 +71,12 @@ RenderTarget::~RenderTarget() {
 void RenderTarget::BindAndClear(const Eigen::Vector3f& clear_srgb, bool surface, bool ids) {
   glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
   glViewport(0, 0, width_, height_);
-  // Clear every attachment, then restrict the draw buffers to those requested.
-  const GLenum all[3] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1, GL_COLOR_ATTACHMENT2};
-  glNamedFramebufferDrawBuffers(framebuffer_, 3, all);
+  // The draw buffers are set before the clears, and the clears address them by index: the colour (0), the surface
+  // (1) when requested, the ids (2) when requested. Changing the draw buffers after a clear would make llvmpipe run
+  // the clear at once, as a pass of its own over the whole target, instead of in each tile as the tile is drawn.
+  const GLenum selected[3] = {GL_COLOR_ATTACHMENT0, surface ? GLenum{GL_COLOR_ATTACHMENT1} : GLenum{GL_NONE},
+                              ids ? GLenum{GL_COLOR_ATTACHMENT2} : GLenum{GL_NONE}};
+  glNamedFramebufferDrawBuffers(framebuffer_, 3, selected);
   glDisable(GL_SCISSOR_TEST);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   glDepthMask(GL_TRUE);
@@ -89,9 +92,6 @@ void RenderTarget::BindAndClear(const Eigen::Vector3f& clear_srgb, bool surface,
   }
   const GLfloat depth = 0.0f;
   glClearNamedFramebufferfv(framebuffer_, GL_DEPTH, 0, &depth);
-  const GLenum selected[3] = {GL_COLOR_ATTACHMENT0, surface ? GLenum{GL_COLOR_ATTACHMENT1} : GLenum{GL_NONE},
-                              ids ? GLenum{GL_COLOR_ATTACHMENT2} : GLenum{GL_NONE}};
-  glNamedFramebufferDrawBuffers(framebuffer_, 3, selected);
 }
 
 Status RenderTarget::ReadColourBytes(unsigned format, cv::Mat& into, const char* what) const {

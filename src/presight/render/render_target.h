@@ -55,9 +55,10 @@ std::optional<FaceId> DecodeFaceId(int32_t code);
 // timing measures the whole rendering work with it.
 void FinishGpu();
 
-// 8-bit alpha codes of the atlas (the display atlas's texels, and a draw's colour from them): above
-// kTexturedAlpha a texel or pixel is seen or inferred (alpha 1/2 or 1), above kSeenAlpha seen (alpha 1).
-inline constexpr int kTexturedAlpha = 63;
+// 8-bit alpha codes of the atlas: its texels hold 1 (seen), 1/2 (inferred) or 0 (the model's colour), and a
+// draw's colour carries their filtered alpha. Above kTexturedAlpha a texel or pixel is seen or inferred (some
+// share of it), above kSeenAlpha seen (more than 3/4 of it from texels an image saw).
+inline constexpr int kTexturedAlpha = 0;
 inline constexpr int kSeenAlpha = 191;
 
 // The pixels of a draw that an image textured (seen or inferred) and, of those, the ones it saw.
@@ -96,9 +97,9 @@ class RenderTarget {
   Result<Image> ReadDepth() const;
   // Projective texture weight as kFloat32 (0 = untextured).
   Result<Image> ReadTextureWeight() const;
-  // The pixels an image textured (colour alpha 1/2 or 1): those of weight > 0 after a draw that wrote
+  // The pixels an image textured (colour alpha above 0): those of weight > 0 after a draw that wrote
   // the weight, and current after a colour-only draw too. They include the atlas draw's inferred pixels
-  // (alpha 1/2, atlas_renderer.h); ReadSeenMask leaves those out (alpha 1 only).
+  // (alpha 1/2, atlas_renderer.h); ReadSeenMask leaves those out (alpha above 3/4 only).
   Result<Mask> ReadTexturedMask() const;
   Result<Mask> ReadSeenMask() const;
   // Both from one read-back.
