@@ -369,6 +369,7 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       render::FinishGpu();
       const Stopwatch draw;
       PRESIGHT_TRY(op.display->Render(t_p, view, *target));
+      record.submit_ms = 1e3 * draw.ElapsedSeconds();
       render::FinishGpu();
       record.presight_ms = 1e3 * draw.ElapsedSeconds();
       op.frame_ms.push_back(record.presight_ms);

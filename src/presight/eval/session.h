@@ -97,6 +97,7 @@ struct FrameRecord {
   std::array<MethodScore, kMethodCount> scores;
   double presight_ms = 0.0;  // the display's draw time for this frame (GPU finished)
   double quad_ms = 0.0;      // a full-screen textured quad's, drawn as the frame is, right after it
+  double submit_ms = 0.0;    // of presight_ms, the time until the draw's calls returned (the main thread's part)
 };
 
 struct SampleFrame {

@@ -77,7 +77,8 @@ std::string SessionMetricsJson(const SessionResult& result) {
       nlohmann::json fj = {{"t_p", f.t_p},
                            {"image_age_s", Number(f.t_p - f.image_time)},
                            {"presight_ms", f.presight_ms},
-                           {"quad_ms", f.quad_ms}};
+                           {"quad_ms", f.quad_ms},
+                           {"submit_ms", f.submit_ms}};
       for (Method m : kMethods) fj[MethodName(m)] = ScoreJson(f.scores[static_cast<int>(m)]);
       frames.push_back(fj);
     }

@@ -6,7 +6,7 @@
 //                     "frame_ms_p50": ms, "frame_ms_p99": ms, "receive_ms_p50": ms, "receive_ms_p99": ms,
 //                     "methods": {"D0": {"psnr_db", "ssim", "untextured_fraction", "inferred_fraction"}, "D1": ..,
 //                                 "D2": .., "presight": ..},
-//                     "frames": [{"t_p", "image_age_s", "presight_ms", "quad_ms", "D0": {...}, ...}],
+//                     "frames": [{"t_p", "image_age_s", "presight_ms", "quad_ms", "submit_ms", "D0": {...}, ...}],
 //                     "accuracy": [{"time", "psnr_db", "ssim", "changed": [part ids]}]}],
 //    "pose_errors": [{"object", "translation_m", "rotation_deg"}], "events": ["..."]}
 // report.html: the sample frames side by side (truth, D0, D1, D2, presight), PSNR and SSIM over time,
