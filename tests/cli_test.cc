@@ -115,6 +115,11 @@ TEST(Cli, DemoRunsTheClosedLoopEndToEnd) {
   EXPECT_GT(rt["frame_ms_p50"].get<double>(), 0.0);
   // The quad of the frame-time target, timed beside every frame and again alone after the session.
   for (const auto& frame : rt["frames"]) EXPECT_GT(frame["quad_ms"].get<double>(), 0.0);
+  // The main thread's part of each frame is part of the frame.
+  for (const auto& frame : rt["frames"]) {
+    EXPECT_GT(frame["submit_ms"].get<double>(), 0.0);
+    EXPECT_LE(frame["submit_ms"].get<double>(), frame["presight_ms"].get<double>());
+  }
   EXPECT_GT(metrics["quad_ms_p50"].get<double>(), 0.0);
   EXPECT_GT(metrics["quad_alone_ms_p50"].get<double>(), 0.0);
   EXPECT_GT(rt["receive_ms_p50"].get<double>(), 0.0);
