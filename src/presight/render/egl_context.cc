@@ -3,7 +3,12 @@
 #include <epoxy/egl.h>
 #include <epoxy/gl.h>
 
+#include <dirent.h>
+#include <sched.h>
+
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <string_view>
 #include <vector>
 
@@ -83,6 +88,36 @@ std::string GlString(GLenum name) {
 
 }  // namespace
 
+int PinSoftwareRasterizerThreads() {
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (sched_getaffinity(0, sizeof(allowed), &allowed) != 0) return 0;
+  std::vector<int> cores;
+  for (int core = 0; core < CPU_SETSIZE; ++core) {
+    if (CPU_ISSET(core, &allowed)) cores.push_back(core);
+  }
+  if (cores.empty()) return 0;
+  DIR* tasks = opendir("/proc/self/task");
+  if (tasks == nullptr) return 0;
+  int pinned = 0;
+  while (const dirent* entry = readdir(tasks)) {
+    const std::string tid = entry->d_name;
+    if (tid.empty() || tid[0] == '.') continue;
+    std::ifstream comm("/proc/self/task/" + tid + "/comm");
+    std::string name;
+    if (!std::getline(comm, name)) continue;
+    int index = -1;
+    char rest = 0;
+    if (std::sscanf(name.c_str(), "llvmpipe-%d%c", &index, &rest) != 1 || index < 0) continue;
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cores[static_cast<std::size_t>(index) % cores.size()], &one);
+    if (sched_setaffinity(static_cast<pid_t>(std::atoi(tid.c_str())), sizeof(one), &one) == 0) ++pinned;
+  }
+  closedir(tasks);
+  return pinned;
+}
+
 Result<std::unique_ptr<EglContext>> EglContext::CreateHeadless(const EglContextOptions& options) {
   const std::vector<Candidate> candidates = CandidateDisplays();
   if (candidates.empty()) return EglFailure("finding an EGL display");
@@ -154,6 +189,7 @@ Result<std::unique_ptr<EglContext>> EglContext::CreateHeadless(const EglContextO
     result->info_.vendor = GlString(GL_VENDOR);
     result->info_.renderer = GlString(GL_RENDERER);
     result->info_.version = GlString(GL_VERSION);
+    if (options.pin_rasterizer_threads) result->info_.rasterizer_threads_pinned = PinSoftwareRasterizerThreads();
     return result;
   }
   return last;

@@ -22,6 +22,8 @@ struct EglContextOptions {
   int gl_major = 4;
   int gl_minor = 5;
   bool debug = false;  // a debug context (GL_KHR_debug messages)
+  // Pin the software rasterizer's threads one to a core (PinSoftwareRasterizerThreads).
+  bool pin_rasterizer_threads = true;
 };
 
 // What the context runs on, for `presight info` and reports.
@@ -29,9 +31,19 @@ struct GlInfo {
   std::string platform;  // "surfaceless", "device", "default"
   std::string egl_version;
   std::string vendor;
-  std::string renderer;  // e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
-  std::string version;   // e.g. "4.5 (Core Profile) Mesa 22.3.6"
+  std::string renderer;               // e.g. "llvmpipe (LLVM 15.0.6, 256 bits)"
+  std::string version;                // e.g. "4.5 (Core Profile) Mesa 22.3.6"
+  int rasterizer_threads_pinned = 0;  // PinSoftwareRasterizerThreads when the context was made
 };
+
+// Pins each of this process's llvmpipe rasterizer threads ("llvmpipe-N") to one core of those the process may
+// run on, thread N to the N-th (modulo their number), and returns how many it pinned (0 under a GPU driver,
+// which has no such threads). A frame's tiles are shared out among these threads and the frame ends when all
+// are done, so two of them on one core while another core idles doubles the frame: left to itself the
+// scheduler sometimes wakes both on the same core after a wait and keeps them there for the whole frame
+// (docs/benchmarks.md: about half of a session's frames at 1280x720 on two cores took 12-13 ms instead of 8).
+// Other threads still run on every core. Threads it cannot pin are left as they are.
+int PinSoftwareRasterizerThreads();
 
 class EglContext {
  public:

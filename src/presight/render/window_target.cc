@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <string>
 
+#include "presight/render/egl_context.h"
+
 namespace presight::render {
 namespace {
 
@@ -50,6 +52,7 @@ Result<std::unique_ptr<WindowTarget>> WindowTarget::Create(const WindowOptions& 
   ++g_windows;
   glfwMakeContextCurrent(window);
   glfwSwapInterval(options.vsync ? 1 : 0);
+  PinSoftwareRasterizerThreads();
   std::unique_ptr<WindowTarget> target(new WindowTarget());
   target->window_ = window;
   return target;
