@@ -364,9 +364,13 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       // kWarmFrames frames before this one were drawn 1/90 s apart (untimed here): without them the
       // timed frame would follow the simulator's work, which an operator's station does not do, with
       // its caches cold (the first frame after it costs about twice the steady one; the second, 3 ms
-      // more at 1280x720).
-      for (int k = kWarmFrames; k >= 1; --k) PRESIGHT_TRY(op.display->Render(t_p - k / kDisplayRateHz, view, *target));
-      render::FinishGpu();
+      // more at 1280x720). Each is finished before the next begins, as at the display's rate, where a
+      // frame takes less than the 1/90 s between two: frames queued behind each other made the frame
+      // after them about 0.7 ms slower at 1280x720 (docs/benchmarks.md).
+      for (int k = kWarmFrames; k >= 1; --k) {
+        PRESIGHT_TRY(op.display->Render(t_p - k / kDisplayRateHz, view, *target));
+        render::FinishGpu();
+      }
       const Stopwatch draw;
       PRESIGHT_TRY(op.display->Render(t_p, view, *target));
       record.submit_ms = 1e3 * draw.ElapsedSeconds();
@@ -378,8 +382,10 @@ Result<SessionResult> Evaluate(const SessionConfig& config, const ReplayInput* r
       // The baseline of the frame-time target, timed as the frame is: a full-screen textured quad at the
       // display size, after kWarmFrames untimed ones, right after the frame, so that both meet the same
       // state of the caches and of the machine.
-      for (int k = 0; k < kWarmFrames; ++k) PRESIGHT_TRY(quad->DrawImage(*target));
-      render::FinishGpu();
+      for (int k = 0; k < kWarmFrames; ++k) {
+        PRESIGHT_TRY(quad->DrawImage(*target));
+        render::FinishGpu();
+      }
       const Stopwatch quad_draw;
       PRESIGHT_TRY(quad->DrawImage(*target));
       render::FinishGpu();
