@@ -982,12 +982,7 @@ Status AtlasRenderer::DrawVisibility(const model::SceneSnapshot& snapshot, const
   glClearNamedFramebufferfv(visibility_framebuffer_, GL_COLOR, 0, far);
   const GLfloat depth = 0.0f;
   glClearNamedFramebufferfv(visibility_framebuffer_, GL_DEPTH, 0, &depth);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_GREATER);
-  glDepthMask(GL_TRUE);
-  glDisable(GL_BLEND);
-  glDisable(GL_CULL_FACE);
-  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+  SetModelDrawState(/*cull_back_faces=*/false);
   glUseProgram(depth_program_.id());
   const Eigen::Matrix4d clip_from_camera = ClipFromCamera(camera.model, camera.near_plane, camera.far_plane);
   const Rigid3 camera_from_world = camera.world_from_camera.Inverse();
@@ -1345,19 +1340,8 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     glBindBufferBase(GL_UNIFORM_BUFFER, 1, batch_uniforms_);
   }
   target.BindAndClear(draw.clear_srgb, draw.write_depth, draw.write_ids);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_GREATER);
-  glDepthMask(GL_TRUE);
-  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
-  glDisable(GL_BLEND);
-  glFrontFace(GL_CW);
-  glCullFace(GL_BACK);
   bool culling = draw.cull_back_faces;
-  if (culling) {
-    glEnable(GL_CULL_FACE);
-  } else {
-    glDisable(GL_CULL_FACE);
-  }
+  SetModelDrawState(culling);
   glBindTextureUnit(0, display_);
   auto set_culling = [&culling](bool cull) {
     if (cull == culling) return;

@@ -25,6 +25,21 @@ void FinishGpu() {
   glFinish();
 }
 
+void SetModelDrawState(bool cull_back_faces) {
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_GREATER);
+  glDepthMask(GL_TRUE);
+  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
+  glDisable(GL_BLEND);
+  glFrontFace(GL_CW);
+  glCullFace(GL_BACK);
+  if (cull_back_faces) {
+    glEnable(GL_CULL_FACE);
+  } else {
+    glDisable(GL_CULL_FACE);
+  }
+}
+
 Result<std::unique_ptr<RenderTarget>> RenderTarget::Create(int width, int height) {
   GLint max_size = 0;
   glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);

@@ -55,6 +55,10 @@ std::optional<FaceId> DecodeFaceId(int32_t code);
 // timing measures the whole rendering work with it.
 void FinishGpu();
 
+// The fixed state of the model draws: reversed depth (GL_GREATER into [0, 1] clip depth, written), no blending,
+// clockwise front faces, back faces culled when `cull_back_faces`.
+void SetModelDrawState(bool cull_back_faces);
+
 // 8-bit alpha codes of the atlas: its texels hold 1 (seen), 1/2 (inferred) or 0 (the model's colour), and a
 // draw's colour carries their filtered alpha. Above kTexturedAlpha a texel or pixel is seen or inferred (some
 // share of it), above kSeenAlpha seen (more than 3/4 of it from texels an image saw).

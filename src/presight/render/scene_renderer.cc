@@ -333,18 +333,7 @@ Status SceneRenderer::DrawParts(const model::SceneSnapshot& snapshot, const Rend
     }
   }
   glUseProgram(program.id());
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_GREATER);
-  glDepthMask(GL_TRUE);
-  glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
-  glDisable(GL_BLEND);
-  glFrontFace(GL_CW);
-  if (draw.cull_back_faces) {
-    glEnable(GL_CULL_FACE);
-    glCullFace(GL_BACK);
-  } else {
-    glDisable(GL_CULL_FACE);
-  }
+  SetModelDrawState(draw.cull_back_faces);
   glUniform1i(at.shading, draw.shading == Shading::kHemisphere ? 1 : 0);
   glUniform2f(at.light, draw.ground, draw.sky);
 
