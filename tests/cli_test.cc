@@ -50,6 +50,10 @@ TEST(Cli, InfoReportsBuildAndHeadlessOpenGl) {
   // This machine renders headless through EGL (Mesa llvmpipe); a regression here breaks rendering.
   EXPECT_TRUE(info["headless_opengl"]["available"].get<bool>()) << info.dump(2);
   EXPECT_FALSE(info["headless_opengl"]["renderer"].get<std::string>().empty());
+  // llvmpipe's rasterizer threads are pinned one to a core; a GPU driver has none.
+  if (info["headless_opengl"]["renderer"].get<std::string>().find("llvmpipe") != std::string::npos) {
+    EXPECT_GT(info["headless_opengl"]["rasterizer_threads_pinned"].get<int>(), 0) << info.dump(2);
+  }
   const CommandOutput text = RunPresight("info");
   EXPECT_EQ(text.exit_status, 0);
   EXPECT_NE(text.out.find("headless OpenGL: yes"), std::string::npos) << text.out;

@@ -37,6 +37,7 @@ void RegisterInfoCommand(CommandRegistry& registry) {
           gl["vendor"] = info.vendor;
           gl["renderer"] = info.renderer;
           gl["version"] = info.version;
+          gl["rasterizer_threads_pinned"] = info.rasterizer_threads_pinned;
         } else {
           gl["reason"] = context.error().message();
         }
@@ -55,6 +56,9 @@ void RegisterInfoCommand(CommandRegistry& registry) {
           const render::GlInfo& info = (*context)->info();
           std::printf("headless OpenGL: yes (EGL %s, %s platform)\n  %s\n  %s\n", info.egl_version.c_str(),
                       info.platform.c_str(), info.renderer.c_str(), info.version.c_str());
+          if (info.rasterizer_threads_pinned > 0) {
+            std::printf("  %d software rasterizer threads, one to a core\n", info.rasterizer_threads_pinned);
+          }
         } else {
           std::printf("headless OpenGL: no (%s)\n", context.error().message().c_str());
         }
