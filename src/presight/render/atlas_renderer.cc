@@ -1113,7 +1113,7 @@ Status AtlasRenderer::BeginBake(const SourceImage& source, const model::SceneSna
     const Rigid3 camera_from_part = camera_from_world * part.world_from_part;
     if (!MayBeInView(part.mesh->Bounds(), camera_from_part, v, source.near_plane)) continue;
     if (options.cull_charts) {
-      VisibleRuns(*layout, camera_from_part, v, source.near_plane, /*facing=*/true);
+      VisibleRuns(*layout, camera_from_part, v, source.near_plane);
       if (runs_.empty()) continue;
     } else {
       runs_.assign(1, {0, layout->mesh->triangle_count()});
@@ -1197,7 +1197,7 @@ void AtlasRenderer::Accumulate(int64_t texels) {
 }
 
 void AtlasRenderer::VisibleRuns(const photometry::AtlasPartLayout& layout, const Rigid3& camera_from_part,
-                                const CameraModel& view, double near_plane, bool facing) {
+                                const CameraModel& view, double near_plane) {
   // The bake shader discards a texel behind the near plane, one whose projection falls outside the
   // visibility map (u < 0, u > width, v < 0, v > height: half-spaces through the camera centre) and one
   // whose interpolated normal n = sum b_i n_i faces away from its point p = sum b_j p_j (dot(n, p) > 0
@@ -1223,7 +1223,7 @@ void AtlasRenderer::VisibleRuns(const photometry::AtlasPartLayout& layout, const
       bottom += fy * p[k].y() + (cy - h) * p[k].z() > 0.0;
     }
     bool visible = behind < 3 && left < 3 && right < 3 && top < 3 && bottom < 3;
-    if (visible && facing) {
+    if (visible) {
       bool away = true;
       for (int i = 0; i < 3 && away; ++i) {
         for (int j = 0; j < 3 && away; ++j) away = n[i].dot(p[j]) > 1e-9 * p[j].norm();
@@ -1368,20 +1368,16 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     if (first.slot >= 0) {
       // A run of batched parts with the same face culling: one call.
       std::size_t end = item;
-      run_counts_.clear();
-      run_offsets_.clear();
+      batch_runs_.clear();
       for (; end < draw_items_.size() && draw_items_[end].slot >= 0 && draw_items_[end].cull == first.cull; ++end) {
         const BatchPart& part = batch_parts_.at(snapshot_now.parts[draw_items_[end].index].part_id);
-        run_counts_.push_back(part.index_count);
-        run_offsets_.push_back(
-            reinterpret_cast<const void*>(static_cast<std::uintptr_t>(part.first_index) * sizeof(unsigned)));
+        batch_runs_.emplace_back(part.first_index / 3, part.index_count / 3);
         charts_drawn_ += part.index_count / 3;
       }
       PRESIGHT_TRY(use(base_variant | kDrawBatch));
       set_culling(first.cull);
       glBindVertexArray(batch_vertex_array_);
-      glMultiDrawElements(GL_TRIANGLES, run_counts_.data(), GL_UNSIGNED_INT, run_offsets_.data(),
-                          static_cast<GLsizei>(run_counts_.size()));
+      MultiDraw(batch_runs_, 3);
       ++draw_calls_;
       item = end;
       continue;

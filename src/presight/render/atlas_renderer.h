@@ -201,10 +201,10 @@ class AtlasRenderer {
   // where the resolve's inference stops).
   void ClearAccumulation();
   // The runs [first, first + count) of a part's atlas triangles that a pinhole camera (camera_from_part,
-  // `view`) can see, into runs_: in front of the near plane and inside the view, and with `facing` also
-  // turned towards it by their interpolated normals (the bake's test).
+  // `view`) can see, into runs_: in front of the near plane, inside the view and turned towards it by their
+  // interpolated normals (the bake's test).
   void VisibleRuns(const photometry::AtlasPartLayout& layout, const Rigid3& camera_from_part, const CameraModel& view,
-                   double near_plane, bool facing);
+                   double near_plane);
   Status DrawVisibility(const model::SceneSnapshot& snapshot, const RenderCamera& camera);
   // Sets the relighting uniforms of `program` for `part` at `world_from_part` (off for a part at its
   // reference pose or without one).
@@ -248,6 +248,7 @@ class AtlasRenderer {
     bool cull = false;
   };
   std::vector<DrawItem> draw_items_;
+  std::vector<std::pair<int, int>> batch_runs_;  // a run of batched parts: (first triangle, triangles) each
   std::map<int, Eigen::Vector3f> fill_gain_;
   Eigen::Vector3f default_fill_gain_ = Eigen::Vector3f::Ones();
   bool relight_ = false;
