@@ -48,6 +48,9 @@ struct Timing {
   double p99 = 0.0;
   double mean = 0.0;
   double cpu_mean = 0.0;  // process CPU time per frame, all threads (the driver's included)
+  // Until the draw's calls returned, before glFinish: the main thread's part of a frame (llvmpipe bins the
+  // whole frame there before its threads shade any pixel).
+  double submit_p50 = 0.0;
 };
 
 double ProcessCpuMs() {
@@ -70,17 +73,21 @@ Timing TimeFrames(int frames, Draw draw) {
   for (int i = 0; i < 10; ++i) draw();  // warm-up: uploads, shader compilation in the driver
   glFinish();
   std::vector<double> ms;
+  std::vector<double> submit_ms;
   ms.reserve(frames);
+  submit_ms.reserve(frames);
   const double cpu_start = ProcessCpuMs();
   for (int i = 0; i < frames; ++i) {
     const auto start = std::chrono::steady_clock::now();
     draw();
+    submit_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
     glFinish();
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
   }
   const double cpu = (ProcessCpuMs() - cpu_start) / frames;
   Timing t = Summarize(std::move(ms));
   t.cpu_mean = cpu;
+  t.submit_p50 = Summarize(std::move(submit_ms)).p50;
   return t;
 }
 
@@ -331,19 +338,6 @@ int main(int argc, char** argv) {
     }
     bool bad = false;
     const Timing t = TimeFrames(frames, [&] { bad |= !(*shown)->Render(0.0, display, target).ok(); });
-    // The main thread's part of a frame: llvmpipe bins the whole frame there before its threads shade any pixel.
-    auto submit_p50_at = [&](double t_p) {
-      std::vector<double> submit_ms;
-      for (int i = 0; i < frames; ++i) {
-        const auto start = std::chrono::steady_clock::now();
-        bad |= !(*shown)->Render(t_p, display, target).ok();
-        submit_ms.push_back(
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-        glFinish();
-      }
-      return Summarize(std::move(submit_ms)).p50;
-    };
-    const double submit_p50 = submit_p50_at(0.0);
     // What the rasterizer shades: llvmpipe runs the fragment shader on whole 4x4 blocks, so a block on a
     // triangle's edge or behind nearer surfaces costs lanes that no pixel shows.
     GLuint queries[2] = {0, 0};
@@ -361,12 +355,11 @@ int main(int argc, char** argv) {
     // The arm commanded away from its reference pose: its parts are drawn relit.
     bad |= !(*shown)->AddCommandedJoints(1.0, workcell->InitialState().robot_q.array() + 0.08).ok();
     const Timing moved = TimeFrames(frames, [&] { bad |= !(*shown)->Render(1.0, display, target).ok(); });
-    const double moved_submit_p50 = submit_p50_at(1.0);
     if (bad) return 1;
     std::printf(
         "session display %.2f ms p50 (cpu %.2f; submit %.2f), arm moved %.2f ms p50 (cpu %.2f; submit %.2f), quad "
         "%.2f ms p50 (cpu %.2f)\n",
-        t.p50, t.cpu_mean, submit_p50, moved.p50, moved.cpu_mean, moved_submit_p50, q.p50, q.cpu_mean);
+        t.p50, t.cpu_mean, t.submit_p50, moved.p50, moved.cpu_mean, moved.submit_p50, q.p50, q.cpu_mean);
     if (const render::AtlasRenderer* a = (*shown)->atlas()) {
       std::printf("session atlas %dx%d, scale %.2f, occupancy %.2f, %d charts drawn in %d draw calls (arm moved)\n",
                   a->stats().width, a->stats().height, a->atlas().scale, a->stats().occupancy, a->stats().charts_drawn,
