@@ -240,7 +240,7 @@ void PredictiveDisplay::CalibrateModelColours(const Image& prediction, const Ima
   Eigen::Vector3d all_real = Eigen::Vector3d::Zero(), all_predicted = Eigen::Vector3d::Zero();
   for (const auto& [part, s] : sums) {
     if (s.count < options_.monitor.min_pixels) continue;
-    const Eigen::Vector3f before = atlas_->FillGain(part);
+    const Eigen::Vector3f before = atlas_->AppliedFillGain(part);
     // The model's own colour there (without the gain it was drawn with).
     const Eigen::Vector3d model = s.predicted.cwiseQuotient(before.cast<double>());
     // A ratio to a model colour near black says nothing (and what the image shows there may be an

@@ -19,6 +19,11 @@ namespace {
 // Gutter texels take the colour of the nearest chart texel within this many texels.
 constexpr int kRedirectRadius = 3;
 
+// A part's unseen texels are resolved again with its fill gain once the gain moved by more than this (in
+// any channel, relative) from the gain they show: less changes an 8-bit value by at most one level in
+// the upper half of the range, and the estimate itself moves by about that much from one image to the next.
+constexpr float kFillGainTolerance = 0.01f;
+
 // The irradiance model of photometry/irradiance_model.h, for the vertex shaders that relight moved
 // parts: Relight(a_position, a_normal, from, to) is (H(to) / H(from))^(1/gamma), clamped to [1/4, 4],
 // with the vertex carried to the world by the two part poses; 1 where u_relight is 0.
@@ -223,6 +228,8 @@ uniform float u_uv_scale;
 uniform int u_shading;
 uniform vec3 u_up_in_part;
 uniform vec2 u_light;  // ground, sky
+uniform uint u_owner;  // the part's index in the atlas + 1
+layout(location = 1) out uint o_owner;
 vec3 EncodeSrgb(vec3 linear) {
   linear = clamp(linear, 0.0, 1.0);
   vec3 low = linear * 12.92;
@@ -237,6 +244,7 @@ void main() {
     albedo *= mix(u_light.x, u_light.y, t);
   }
   o_colour = vec4(EncodeSrgb(albedo), 1.0);  // alpha: a chart covers the texel
+  o_owner = u_owner;
 }
 )";
 
@@ -246,16 +254,24 @@ void main() {
   gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
 }
 )";
+// A texel no image saw holds the model's colour times its part's fill gain (the owner of the chart texel
+// it takes its colour from: a chart's resolve rectangle reaches into its neighbours' texels).
 constexpr const char* kResolveFragmentShader = R"(
 uniform sampler2D u_accumulation;  // alpha: sum of weights, -1 outside the charts
 uniform sampler2D u_model_fill;
 uniform usampler2D u_redirect;
+uniform usampler2D u_owner;  // the part's index in the atlas + 1, 0 outside the charts
+uniform sampler2D u_gains;   // the fill gain applied to each owner's unseen texels (1 for owner 0)
 layout(location = 0) out vec4 o_colour;
 void main() {
   ivec2 at = ivec2(texelFetch(u_redirect, ivec2(gl_FragCoord.xy), 0).xy);
   vec4 sum = texelFetch(u_accumulation, at, 0);
-  vec3 fill = texelFetch(u_model_fill, at, 0).rgb;
-  o_colour = sum.a > 0.0 ? vec4(clamp(sum.rgb / sum.a, 0.0, 1.0), 1.0) : vec4(fill, 0.0);
+  if (sum.a > 0.0) {
+    o_colour = vec4(clamp(sum.rgb / sum.a, 0.0, 1.0), 1.0);
+  } else {
+    vec3 gain = texelFetch(u_gains, ivec2(int(texelFetch(u_owner, at, 0).r), 0), 0).rgb;
+    o_colour = vec4(clamp(texelFetch(u_model_fill, at, 0).rgb * gain, 0.0, 1.0), 0.0);
+  }
 }
 )";
 
@@ -354,23 +370,19 @@ void main() { o_z = vec4(v_z, 0.0, 0.0, 0.0); }
 // The draw is compiled per variant (AtlasRenderer::DrawProgram, built when first used): RELIGHT carries the relighting
 // factor of a moved part, CONSTANT draws a part the atlas does not hold in one colour, SURFACE writes the camera depth,
 // the weight and the ids besides the colour (an operator's screen needs colour alone), FILL_WITH_MODEL shows the
-// model's own colour where no image saw a texel, BATCH draws many parts in one call, each vertex taking its part's
-// matrix and fill gain from a uniform block by the slot it carries. On llvmpipe every varying and output costs per
-// fragment, so each draw carries only what it uses.
+// model's own colour where no image saw a texel (the display atlas holds it times its part's fill gain), BATCH draws
+// many parts in one call, each vertex taking its part's matrix from a uniform block by the slot it carries. On llvmpipe
+// every varying and output costs per fragment, so each draw carries only what it uses.
 constexpr const char* kDrawVertexShader = R"(
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
 #if BATCH
-// The batch's vertices carry their part's slot: its matrix and fill gain (AtlasRenderer::Draw).
+// The batch's vertices carry their part's slot: its matrix (AtlasRenderer::Draw).
 layout(location = 3) in float a_slot;
 layout(std140, binding = 1) uniform BatchParts {
   mat4 clip_from_part[BATCH_SLOTS];
-  vec4 fill_gain[BATCH_SLOTS];
 } u_batch;
-#if FILL_WITH_MODEL
-flat out vec3 v_fill_gain;
-#endif
 #else
 uniform mat4 u_clip_from_part;
 #endif
@@ -395,11 +407,7 @@ void main() {
   v_z = dot(u_camera_z_from_part.xyz, a_position) + u_camera_z_from_part.w;
 #endif
 #if BATCH
-  const int slot = int(a_slot);
-#if FILL_WITH_MODEL
-  v_fill_gain = u_batch.fill_gain[slot].rgb;
-#endif
-  gl_Position = u_batch.clip_from_part[slot] * vec4(a_position, 1.0);
+  gl_Position = u_batch.clip_from_part[int(a_slot)] * vec4(a_position, 1.0);
 #else
   gl_Position = u_clip_from_part * vec4(a_position, 1.0);
 #endif
@@ -424,13 +432,7 @@ layout(location = 2) out ivec2 o_ids;
 uniform int u_part_id;
 uniform int u_face_base;
 #endif
-#if FILL_WITH_MODEL && BATCH
-flat in vec3 v_fill_gain;
-#define FILL_GAIN v_fill_gain
-#elif FILL_WITH_MODEL
-uniform vec3 u_fill_gain;  // on the model's own colour of texels no image saw
-#define FILL_GAIN u_fill_gain
-#else
+#if !FILL_WITH_MODEL
 uniform vec3 u_clear;
 #endif
 void main() {
@@ -446,9 +448,7 @@ void main() {
   // texels (alpha 1/2) do, 0 where only texels that hold the model's colour do, and what the filter mixes between
   // (RenderTarget::ReadSeenMask and ReadTexturedMask read more than 3/4 as seen, more than 0 as textured).
 #if FILL_WITH_MODEL
-  // The gain is for the model's colour: the share of texels with alpha 0 (exactly so for a mix of one
-  // kind of texel with another).
-  o_colour = vec4(clamp(t.rgb * mix(FILL_GAIN, vec3(1.0), min(2.0 * t.a, 1.0)), 0.0, 1.0), t.a);
+  o_colour = t;  // the target's 8-bit store clamps a relit colour
 #else
   o_colour = vec4(t.a > 0.0 ? t.rgb : u_clear, t.a);
 #endif
@@ -562,7 +562,8 @@ Status AtlasBakeOptions::Validate() const {
 }
 
 AtlasRenderer::~AtlasRenderer() {
-  const unsigned textures[] = {accumulation_, display_, model_fill_, redirect_, source_texture_, visibility_texture_};
+  const unsigned textures[] = {accumulation_, display_, model_fill_,     redirect_,
+                               owner_,        gains_,   source_texture_, visibility_texture_};
   glDeleteTextures(static_cast<GLsizei>(std::size(textures)), textures);
   const unsigned framebuffers[] = {accumulation_framebuffer_, display_framebuffer_, visibility_framebuffer_};
   glDeleteFramebuffers(static_cast<GLsizei>(std::size(framebuffers)), framebuffers);
@@ -574,10 +575,10 @@ AtlasRenderer::~AtlasRenderer() {
 }
 
 Status AtlasRenderer::BuildBatch() {
-  // A slot's matrix and fill gain take 5 vec4 of the uniform block.
+  // A slot's matrix takes 4 vec4 of the uniform block.
   GLint block_bytes = 0;
   glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &block_bytes);
-  const int capacity = std::min(static_cast<int>(block_bytes / (5 * 4 * sizeof(float))), 1024);
+  const int capacity = std::min(static_cast<int>(block_bytes / (16 * sizeof(float))), 1024);
   std::vector<float> vertices;
   std::vector<unsigned> indices;
   for (const photometry::AtlasPartLayout& layout : atlas_.parts) {
@@ -607,7 +608,7 @@ Status AtlasRenderer::BuildBatch() {
   glEnableVertexArrayAttrib(batch_vertex_array_, 3);
   glVertexArrayAttribFormat(batch_vertex_array_, 3, 1, GL_FLOAT, GL_FALSE, 8 * sizeof(float));
   glVertexArrayAttribBinding(batch_vertex_array_, 3, 0);
-  batch_staging_.assign(static_cast<std::size_t>(batch_slots_) * 20, 0.0f);
+  batch_staging_.assign(static_cast<std::size_t>(batch_slots_) * 16, 0.0f);
   glCreateBuffers(1, &batch_uniforms_);
   glNamedBufferData(batch_uniforms_, static_cast<GLsizeiptr>(batch_staging_.size() * sizeof(float)),
                     batch_staging_.data(), GL_DYNAMIC_DRAW);
@@ -657,14 +658,13 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   const GlProgram& bake = r->bake_program_;
   glProgramUniform1i(bake.id(), bake.Uniform("u_source_image"), 0);
   glProgramUniform1i(bake.id(), bake.Uniform("u_visibility"), 1);
-  const GlProgram& resolve = r->resolve_program_;
-  glProgramUniform1i(resolve.id(), resolve.Uniform("u_accumulation"), 0);
-  glProgramUniform1i(resolve.id(), resolve.Uniform("u_model_fill"), 1);
-  glProgramUniform1i(resolve.id(), resolve.Uniform("u_redirect"), 2);
-  const GlProgram& resolve_rects = r->resolve_rects_program_;
-  glProgramUniform1i(resolve_rects.id(), resolve_rects.Uniform("u_accumulation"), 0);
-  glProgramUniform1i(resolve_rects.id(), resolve_rects.Uniform("u_model_fill"), 1);
-  glProgramUniform1i(resolve_rects.id(), resolve_rects.Uniform("u_redirect"), 2);
+  for (const GlProgram* resolve : {&r->resolve_program_, &r->resolve_rects_program_}) {
+    glProgramUniform1i(resolve->id(), resolve->Uniform("u_accumulation"), 0);
+    glProgramUniform1i(resolve->id(), resolve->Uniform("u_model_fill"), 1);
+    glProgramUniform1i(resolve->id(), resolve->Uniform("u_redirect"), 2);
+    glProgramUniform1i(resolve->id(), resolve->Uniform("u_owner"), 3);
+    glProgramUniform1i(resolve->id(), resolve->Uniform("u_gains"), 4);
+  }
   const int stride = std::clamp(2 * r->atlas_.gutter + 1, 1, 4);
   for (const GlProgram* infer : {&r->infer_program_, &r->infer_rects_program_}) {
     glProgramUniform1i(infer->id(), infer->Uniform("u_accumulation"), 0);
@@ -686,15 +686,33 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   r->display_ = MakeTexture(GL_RGBA8, width, height, GL_LINEAR);
   r->model_fill_ = MakeTexture(GL_RGBA8, width, height, GL_NEAREST);
   r->redirect_ = MakeTexture(GL_RG16UI, width, height, GL_NEAREST);
+  r->owner_ = MakeTexture(GL_R16UI, width, height, GL_NEAREST);
+  // Owner o's applied gain at texel (o, 0); owner 0 (outside the charts) keeps 1.
+  const int owners = static_cast<int>(r->atlas_.parts.size()) + 1;
+  if (owners > max_size || owners > 65535) {
+    return Error(ErrorCode::kInvalidArgument,
+                 StringPrintf("atlas renderer: %d parts exceed the %d the owner map can name", owners - 1,
+                              std::min(max_size, 65535) - 1));
+  }
+  r->gains_ = MakeTexture(GL_RGBA32F, owners, 1, GL_NEAREST);
+  r->applied_gain_.assign(owners, Eigen::Vector3f::Ones());
+  r->UploadAppliedGains();
+  for (int i = 0; i + 1 < owners; ++i) r->owner_of_part_[r->atlas_.parts[i].part_id] = i + 1;
   PRESIGHT_ASSIGN_OR_RETURN(r->accumulation_framebuffer_, MakeFramebuffer(r->accumulation_, "atlas accumulation"));
   PRESIGHT_ASSIGN_OR_RETURN(r->display_framebuffer_, MakeFramebuffer(r->display_, "display atlas"));
   PRESIGHT_ASSIGN_OR_RETURN(const unsigned fill_framebuffer, MakeFramebuffer(r->model_fill_, "atlas model fill"));
 
-  // The model view in texture space, with alpha 1 on every texel a chart covers.
+  // The model view in texture space, with alpha 1 on every texel a chart covers, and the owner of each
+  // such texel.
   {
+    glNamedFramebufferTexture(fill_framebuffer, GL_COLOR_ATTACHMENT1, r->owner_, 0);
+    const GLenum fill_outputs[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glNamedFramebufferDrawBuffers(fill_framebuffer, 2, fill_outputs);
     BeginTextureSpace(fill_framebuffer, width, height);
     const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
     glClearNamedFramebufferfv(fill_framebuffer, GL_COLOR, 0, zero);
+    const GLuint no_owner[4] = {0, 0, 0, 0};
+    glClearNamedFramebufferuiv(fill_framebuffer, GL_COLOR, 1, no_owner);
     glUseProgram(fill_program.id());
     const GLuint p = fill_program.id();
     glUniform1i(fill_program.Uniform("u_albedo_texture"), 0);
@@ -731,6 +749,7 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
       glProgramUniform3f(p, fill_program.Uniform("u_albedo"), albedo.x(), albedo.y(), albedo.z());
       glProgramUniform1f(p, fill_program.Uniform("u_uv_scale"), uv_scale);
       glProgramUniform1i(p, fill_program.Uniform("u_has_texture"), texture != 0 ? 1 : 0);
+      glProgramUniform1ui(p, fill_program.Uniform("u_owner"), static_cast<GLuint>(r->owner_of_part_.at(part.part_id)));
       if (texture != 0) glBindTextureUnit(0, texture);
       const Eigen::Vector3d up = part.world_from_part.rotation().conjugate() * model_shading.up_in_world;
       glProgramUniform3f(p, fill_program.Uniform("u_up_in_part"), static_cast<float>(up.x()),
@@ -817,6 +836,53 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   r->ClearAccumulation();
   PRESIGHT_TRY(r->Resolve(0));
   return r;
+}
+
+void AtlasRenderer::BindResolveTextures() const {
+  glBindTextureUnit(0, accumulation_);
+  glBindTextureUnit(1, model_fill_);
+  glBindTextureUnit(2, redirect_);
+  glBindTextureUnit(3, owner_);
+  glBindTextureUnit(4, gains_);
+}
+
+void AtlasRenderer::UploadAppliedGains() {
+  std::vector<float> texels(4 * applied_gain_.size(), 1.0f);
+  for (std::size_t i = 0; i < applied_gain_.size(); ++i) {
+    std::copy(applied_gain_[i].data(), applied_gain_[i].data() + 3, texels.data() + 4 * i);
+  }
+  glTextureSubImage2D(gains_, 0, 0, 0, static_cast<GLsizei>(applied_gain_.size()), 1, GL_RGBA, GL_FLOAT, texels.data());
+}
+
+Eigen::Vector3f AtlasRenderer::AppliedFillGain(int part_id) const {
+  const auto owner = owner_of_part_.find(part_id);
+  return owner != owner_of_part_.end() ? applied_gain_[owner->second] : FillGain(part_id);
+}
+
+std::vector<int> AtlasRenderer::TakeFillGainChanges() {
+  std::vector<int> changed;
+  if (!fill_gains_changed_) return changed;
+  fill_gains_changed_ = false;
+  for (const auto& [part_id, owner] : owner_of_part_) {
+    const Eigen::Vector3f& wanted = FillGain(part_id);
+    Eigen::Vector3f& applied = applied_gain_[owner];
+    const float moved = ((wanted - applied).cwiseAbs().array() / applied.cwiseAbs().array().max(1e-6f)).maxCoeff();
+    if (!(moved > kFillGainTolerance)) continue;
+    applied = wanted;
+    changed.push_back(part_id);
+  }
+  if (!changed.empty()) UploadAppliedGains();
+  return changed;
+}
+
+void AtlasRenderer::ResolveParts(const std::vector<int>& part_ids) {
+  std::vector<std::pair<int, std::vector<std::pair<int, int>>>> parts;
+  for (int id : part_ids) {
+    if (const photometry::AtlasPartLayout* layout = atlas_.Find(id)) {
+      parts.push_back({id, {{0, layout->mesh->triangle_count()}}});
+    }
+  }
+  if (!parts.empty()) ResolveRects(parts, pending_infer_radius_);
 }
 
 void AtlasRenderer::MultiDraw(const std::vector<std::pair<int, int>>& runs, int indices_per_triangle) {
@@ -921,9 +987,7 @@ void AtlasRenderer::Forget(const std::vector<int>& part_ids) {
 void AtlasRenderer::ResolveRects(const std::vector<std::pair<int, std::vector<std::pair<int, int>>>>& parts,
                                  int infer_radius) {
   BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
-  glBindTextureUnit(0, accumulation_);
-  glBindTextureUnit(1, model_fill_);
-  glBindTextureUnit(2, redirect_);
+  BindResolveTextures();
   for (const GlProgram* pass : {&resolve_rects_program_, &infer_rects_program_}) {
     if (pass == &infer_rects_program_) {
       if (infer_radius == 0) break;
@@ -942,9 +1006,7 @@ void AtlasRenderer::ResolveRects(const std::vector<std::pair<int, std::vector<st
 Status AtlasRenderer::Resolve(int infer_radius) {
   BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
   glUseProgram(resolve_program_.id());
-  glBindTextureUnit(0, accumulation_);
-  glBindTextureUnit(1, model_fill_);
-  glBindTextureUnit(2, redirect_);
+  BindResolveTextures();
   glBindVertexArray(empty_vertex_array_);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   if (infer_radius > 0) {
@@ -1128,6 +1190,12 @@ Status AtlasRenderer::BeginBake(const SourceImage& source, const model::SceneSna
     baked_runs_.emplace_back(part.part_id, runs_);
     ++parts_baked_;
   }
+  // The parts whose fill gain moved: every chart of theirs resolved again after the bake's own.
+  for (int id : TakeFillGainChanges()) {
+    if (const photometry::AtlasPartLayout* layout = atlas_.Find(id)) {
+      baked_runs_.push_back({id, {{0, layout->mesh->triangle_count()}}});
+    }
+  }
   ++bakes_;
   accumulate_next_ = 0;
   pending_part_ = 0;
@@ -1282,6 +1350,8 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
       }
     }
   }
+  // Fill gains set since the last bake or draw: the parts whose gain moved are resolved again first.
+  if (fill_gains_changed_) ResolveParts(TakeFillGainChanges());
   const int base_variant =
       (fill_untextured_with_model ? kDrawFill : 0) | (draw.write_depth || draw.write_ids ? kDrawSurface : 0);
   const GlProgram* program = nullptr;
@@ -1319,24 +1389,17 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     const auto batched = batching && in_atlas && !item.relit ? batch_parts_.find(part.part_id) : batch_parts_.end();
     if (batched != batch_parts_.end()) {
       item.slot = batched->second.slot;
-      float* slot = batch_staging_.data() + 16 * item.slot;
-      StoreMatrix(clip_from_camera * camera_from_part.ToMatrix(), slot);
-      const Eigen::Vector3f& fill_gain = FillGain(part.part_id);
-      float* gain = batch_staging_.data() + 16 * batch_slots_ + 4 * item.slot;
-      gain[0] = fill_gain.x(), gain[1] = fill_gain.y(), gain[2] = fill_gain.z();
+      StoreMatrix(clip_from_camera * camera_from_part.ToMatrix(), batch_staging_.data() + 16 * item.slot);
       slots_used = std::max(slots_used, item.slot + 1);
     }
     draw_items_.push_back(item);
   }
   if (slots_used > 0) {
-    // The matrices, then the gains, of the slots up to the last one used. Written before the target is cleared:
-    // llvmpipe waits for the frames that read this buffer before it writes it, and a clear already recorded would
-    // then run as a pass of its own over the whole target instead of in each tile as the tile is drawn.
+    // The matrices of the slots up to the last one used. Written before the target is cleared: llvmpipe waits for
+    // the frames that read this buffer before it writes it, and a clear already recorded would then run as a pass
+    // of its own over the whole target instead of in each tile as the tile is drawn.
     glNamedBufferSubData(batch_uniforms_, 0, static_cast<GLsizeiptr>(16 * slots_used * sizeof(float)),
                          batch_staging_.data());
-    glNamedBufferSubData(batch_uniforms_, static_cast<GLintptr>(16 * batch_slots_ * sizeof(float)),
-                         static_cast<GLsizeiptr>(4 * slots_used * sizeof(float)),
-                         batch_staging_.data() + 16 * batch_slots_);
     glBindBufferBase(GL_UNIFORM_BUFFER, 1, batch_uniforms_);
   }
   target.BindAndClear(draw.clear_srgb, draw.write_depth, draw.write_ids);
@@ -1399,17 +1462,16 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
                   draw.write_ids && part.part_id >= 1 ? (part.part_id << kFaceTriangleBits) : 0);
     }
     if (relit) SetRelighting(*program, part.part_id, part.world_from_part);
-    if ((variant & kDrawFill) != 0) {
-      const Eigen::Vector3f& fill_gain = FillGain(part.part_id);
-      glUniform3f(program->Uniform("u_fill_gain"), fill_gain.x(), fill_gain.y(), fill_gain.z());
-    }
     if (!in_atlas) {
       Eigen::Vector3f albedo = Eigen::Vector3f::Constant(0.5f);
       if (materials != nullptr && part.material >= 0 && part.material < static_cast<int>(materials->size())) {
         albedo = (*materials)[part.material].albedo;
       }
-      glUniform3f(program->Uniform("u_constant"), LinearToSrgb(albedo.x()), LinearToSrgb(albedo.y()),
-                  LinearToSrgb(albedo.z()));
+      // The model's colour, with the part's fill gain where the model fills what no image saw.
+      Eigen::Vector3f colour(LinearToSrgb(albedo.x()), LinearToSrgb(albedo.y()), LinearToSrgb(albedo.z()));
+      if ((variant & kDrawFill) != 0)
+        colour = colour.cwiseProduct(FillGain(part.part_id)).cwiseMin(1.0f).cwiseMax(0.0f);
+      glUniform3f(program->Uniform("u_constant"), colour.x(), colour.y(), colour.z());
     }
     set_culling(first.cull);
     const MeshBuffers& buffers = cache_.Mesh(in_atlas ? first.layout->mesh : part.mesh);

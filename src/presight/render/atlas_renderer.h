@@ -7,9 +7,9 @@
 //     texel, each older term multiplied by `older_weight` whenever a newer image sees the texel;
 //   - the display atlas (RGBA8): the normalised colour sum(w c) / sum(w) (sRGB-encoded values, blended
 //     as stored, like the projective path of scene_renderer.h) with alpha 1 where an image textured the
-//     texel, and the model's own colour (the model view of the reference snapshot given to Create) with
-//     alpha 0 where none did; with AtlasBakeOptions::infer_radius, an unseen texel near seen texels of
-//     its own chart holds their colour with alpha 1/2 (inferred).
+//     texel, and the model's own colour (the model view of the reference snapshot given to Create) times
+//     its part's fill gain (SetFillGain) with alpha 0 where none did; with AtlasBakeOptions::infer_radius, an unseen
+//     texel near seen texels of its own chart holds their colour with alpha 1/2 (inferred).
 // Gutter texels (outside every chart) are filled from the nearest chart texel within three texels, so
 // bilinear lookups at chart edges do not bleed in black.
 //
@@ -166,14 +166,25 @@ class AtlasRenderer {
   // Texels of part `part_id` that no image saw (the model's own colour) are drawn times `gain` (per
   // channel, on encoded values, with fill_untextured_with_model): an estimate of how the model's
   // colours compare with the real images (PredictiveDisplay calibrates it). Parts without their own use
-  // the default, 1 until set.
-  void SetFillGain(int part_id, const Eigen::Vector3f& gain) { fill_gain_[part_id] = gain; }
-  void SetDefaultFillGain(const Eigen::Vector3f& gain) { default_fill_gain_ = gain; }
-  // The gain Draw applies to part `part_id`'s unseen texels (its own, or the default).
+  // the default, 1 until set. The display atlas holds the unseen texels times the gain, so the draw does
+  // not multiply each pixel: a part's texels are resolved again (with the last bake's inference) once its
+  // gain has moved by more than 1 % in a channel from the one they show, in the next BeginBake's steps or
+  // at the next Draw, whichever comes first. A part the atlas does not hold takes the gain at once.
+  void SetFillGain(int part_id, const Eigen::Vector3f& gain) {
+    fill_gain_[part_id] = gain;
+    fill_gains_changed_ = true;
+  }
+  void SetDefaultFillGain(const Eigen::Vector3f& gain) {
+    default_fill_gain_ = gain;
+    fill_gains_changed_ = true;
+  }
+  // The gain set for part `part_id`'s unseen texels (its own, or the default).
   const Eigen::Vector3f& FillGain(int part_id) const {
     const auto gain = fill_gain_.find(part_id);
     return gain != fill_gain_.end() ? gain->second : default_fill_gain_;
   }
+  // The gain its unseen texels show now in the display atlas (within 1 % of FillGain once resolved).
+  Eigen::Vector3f AppliedFillGain(int part_id) const;
   // Draw culls, on the CPU, the parts outside the camera's view (not their charts: testing each chart costs
   // more than the rasterizer's own rejection of the few it would remove), and in the rasterizer the back faces
   // of parts whose mesh is closed (hidden behind its front faces); on by default; off draws everything, for
@@ -212,6 +223,14 @@ class AtlasRenderer {
   // Whether relighting is on and `part` has a reference pose other than world_from_part.
   bool Moved(int part_id, const Rigid3& world_from_part) const;
   void UploadLamps(const GlProgram& program) const;
+  // The resolve's textures on units 0-4.
+  void BindResolveTextures() const;
+  // The parts whose fill gain moved by more than the tolerance from the one applied: their applied gains
+  // updated (and uploaded); the caller resolves them again.
+  std::vector<int> TakeFillGainChanges();
+  void UploadAppliedGains();
+  // Resolves every chart of these parts again, with the last bake's inference radius.
+  void ResolveParts(const std::vector<int>& part_ids);
   // Draws the runs [first, first + count) of the bound element buffer, indices_per_triangle indices per
   // unit of a run (3 for a chart, 6 for a chart's resolve rectangle).
   void MultiDraw(const std::vector<std::pair<int, int>>& runs, int indices_per_triangle);
@@ -222,8 +241,8 @@ class AtlasRenderer {
   bool draw_culling_ = true;
   bool draw_batching_ = true;
   // The batch: every atlas part's layout mesh (up to batch_slots_ parts) in one vertex array, each vertex with
-  // its part's slot (a float after position, normal and uv), and a uniform block of each slot's matrix and
-  // fill gain, written by each Draw for the parts it batches.
+  // its part's slot (a float after position, normal and uv), and a uniform block of each slot's matrix, written
+  // by each Draw for the parts it batches.
   struct BatchPart {
     int slot = 0;
     int first_index = 0;
@@ -251,6 +270,11 @@ class AtlasRenderer {
   std::vector<std::pair<int, int>> batch_runs_;  // a run of batched parts: (first triangle, triangles) each
   std::map<int, Eigen::Vector3f> fill_gain_;
   Eigen::Vector3f default_fill_gain_ = Eigen::Vector3f::Ones();
+  bool fill_gains_changed_ = false;  // a gain was set since TakeFillGainChanges last looked
+  // Each atlas part's owner index (its index in atlas_.parts + 1; 0: no part) and the gain its unseen texels
+  // show, by owner (the resolve looks it up in gains_).
+  std::map<int, int> owner_of_part_;
+  std::vector<Eigen::Vector3f> applied_gain_;
   bool relight_ = false;
   double gamma_ = 2.2;
   photometry::IrradianceModel irradiance_;
@@ -285,7 +309,7 @@ class AtlasRenderer {
   std::size_t pending_part_ = 0;
   std::size_t pending_run_ = 0;
   int pending_offset_ = 0;
-  int pending_infer_radius_ = 0;
+  int pending_infer_radius_ = 0;  // the last bake's inference radius (ResolveParts uses it too)
   std::vector<std::pair<int, std::vector<std::pair<int, int>>>> slice_;  // the charts one ContinueBake resolves
   std::vector<int> run_counts_;
   std::vector<const void*> run_offsets_;
@@ -304,6 +328,8 @@ class AtlasRenderer {
   unsigned display_ = 0;       // RGBA8
   unsigned model_fill_ = 0;    // RGBA8, alpha = chart coverage
   unsigned redirect_ = 0;      // RG16UI, the texel each texel takes its colour from
+  unsigned owner_ = 0;         // R16UI, the owner index of each chart texel's part (0 elsewhere)
+  unsigned gains_ = 0;         // RGBA32F, (owners x 1): applied_gain_
   unsigned accumulation_framebuffer_ = 0;
   unsigned display_framebuffer_ = 0;
   unsigned empty_vertex_array_ = 0;

@@ -625,6 +625,83 @@ TEST_F(AtlasRendererTest, ABakeInSlicesGivesTheAtlasOfOneBake) {
   }
 }
 
+// A part's fill gain scales the model's colour of its own unseen texels and nothing else: not the texels an
+// image saw, not its neighbours' texels (their charts share the atlas, and each chart's resolve rectangle reaches
+// into theirs). Applied at the next draw or in the next bake's steps, the atlas is the same either way.
+TEST_F(AtlasRendererTest, AFillGainScalesOnlyTheUnseenTexelsOfItsOwnPart) {
+  const model::SceneSnapshot scene = Scene(true);
+  auto [drawn_first, baked_first] = TwinsWithManyCharts(scene);
+  ASSERT_TRUE(drawn_first && baked_first);
+  const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+  const auto [photo, part_ids] = Photograph(scene, camera);
+  // The left half of the wall seen, the box not at all.
+  SourceImage half = Source(photo, camera);
+  half.valid = Mask(kWidth, kHeight, false);
+  half.valid.mat().colRange(0, kWidth / 2).setTo(1);
+  half.valid.mat().setTo(0, part_ids.mat() == kBoxId);
+  AtlasBakeOptions bake;
+  bake.infer_radius = 4;
+  ASSERT_TRUE(drawn_first->Bake(half, scene, bake).ok());
+  DrawOptions colour_only;
+  colour_only.write_depth = false;
+  colour_only.write_ids = false;
+  const auto draw = [&](AtlasRenderer& atlas) {
+    EXPECT_TRUE(atlas.Draw(scene, camera, colour_only, /*fill_untextured_with_model=*/true, *target_).ok());
+    return std::make_pair(*target_->ReadColour(), *target_->ReadTexturedMask());
+  };
+  const auto [before, textured] = draw(*drawn_first);
+  // Pixels that only seen texels make (seen, and so are their neighbours).
+  const Mask seen = *target_->ReadSeenMask();
+  cv::Mat only_seen;
+  cv::erode(seen.mat(), only_seen, cv::Mat::ones(3, 3, CV_8U));
+
+  const Eigen::Vector3f gain(0.5f, 1.0f, 1.5f);
+  drawn_first->SetFillGain(kWallId, gain);
+  const Image after = draw(*drawn_first).first;
+  int scaled = 0, kept = 0;
+  for (int y = 0; y < kHeight; ++y) {
+    for (int x = 0; x < kWidth; ++x) {
+      const cv::Vec3b b = before.mat().at<cv::Vec3b>(y, x), a = after.mat().at<cv::Vec3b>(y, x);
+      const bool wall_unseen = part_ids.At<int32_t>(x, y) == kWallId && !textured.IsValid(x, y);
+      for (int c = 0; c < 3; ++c) {
+        // (Each texel is rounded, and clamped to 255, before the lookup filters them; b is rounded too.)
+        if (wall_unseen && b[c] * gain[c] < 240.0f) {
+          EXPECT_NEAR(a[c], b[c] * gain[c], 3.0) << "wall pixel " << x << "," << y;
+        } else if (part_ids.At<int32_t>(x, y) == kBoxId || only_seen.at<uint8_t>(y, x) != 0) {
+          EXPECT_EQ(a[c], b[c]) << "pixel " << x << "," << y;
+        }
+      }
+      scaled += wall_unseen;
+      kept += part_ids.At<int32_t>(x, y) == kBoxId;
+    }
+  }
+  EXPECT_GT(scaled, kWidth * kHeight / 8);
+  EXPECT_GT(kept, 100);
+  EXPECT_EQ(drawn_first->AppliedFillGain(kWallId), gain);
+  EXPECT_EQ(drawn_first->AppliedFillGain(kBoxId), Eigen::Vector3f::Ones());
+
+  // The box's texels resolved again keep their own gain (1).
+  drawn_first->Forget({kBoxId});
+  const Image box_again = draw(*drawn_first).first;
+  EXPECT_EQ(cv::norm(box_again.mat(), after.mat(), cv::NORM_INF, part_ids.mat() == kBoxId), 0.0);
+
+  // Within the tolerance (1 %), the texels keep the gain they show.
+  drawn_first->SetFillGain(kWallId, gain * 1.005f);
+  EXPECT_EQ(cv::norm(draw(*drawn_first).first.mat(), after.mat(), cv::NORM_INF), 0.0);
+  EXPECT_EQ(drawn_first->AppliedFillGain(kWallId), gain);
+  drawn_first->SetFillGain(kWallId, gain);
+
+  // The same gain set before a bake in steps: the bake resolves the wall's charts again with it.
+  baked_first->SetFillGain(kWallId, gain);
+  ASSERT_TRUE(baked_first->BeginBake(half, scene, bake).ok());
+  while (baked_first->bake_pending()) baked_first->ContinueBake(20000);
+  EXPECT_EQ(baked_first->AppliedFillGain(kWallId), gain);
+  const auto [drawn_image, drawn_mask] = *drawn_first->ReadAtlas();
+  const auto [baked_image, baked_mask] = *baked_first->ReadAtlas();
+  EXPECT_EQ(cv::norm(drawn_image.mat(), baked_image.mat(), cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::countNonZero(drawn_mask.mat() != baked_mask.mat()), 0);
+}
+
 // Culling parts and charts outside the view on the CPU leaves the drawn image as it was.
 TEST_F(AtlasRendererTest, CullingInTheDrawDoesNotChangeTheImage) {
   const model::SceneSnapshot scene = Scene(true);
