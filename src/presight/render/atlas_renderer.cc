@@ -872,6 +872,7 @@ std::vector<int> AtlasRenderer::TakeFillGainChanges() {
     changed.push_back(part_id);
   }
   if (!changed.empty()) UploadAppliedGains();
+  gain_resolves_ += static_cast<int64_t>(changed.size());
   return changed;
 }
 
@@ -1510,6 +1511,7 @@ AtlasStats AtlasRenderer::stats() const {
   s.charts_drawn = charts_drawn_;
   s.draw_calls = draw_calls_;
   s.charts = charts_;
+  s.gain_resolves = gain_resolves_;
   s.occupancy = atlas_.occupancy;
   return s;
 }

@@ -102,14 +102,15 @@ struct AtlasRelighting {
 struct AtlasStats {
   int width = 0;
   int height = 0;
-  int64_t bakes = 0;       // images baked
-  int64_t frames = 0;      // Draw calls that drew
-  int parts_baked = 0;     // parts in view in the last bake
-  int charts_baked = 0;    // charts (atlas triangles) drawn in the last bake
-  int charts_drawn = 0;    // atlas triangles sent to the rasterizer by the last Draw (after culling)
-  int draw_calls = 0;      // draw calls the last Draw made (a batch of parts counts once)
-  int charts = 0;          // in the atlas
-  double occupancy = 0.0;  // of the layout
+  int64_t bakes = 0;          // images baked
+  int64_t frames = 0;         // Draw calls that drew
+  int parts_baked = 0;        // parts in view in the last bake
+  int charts_baked = 0;       // charts (atlas triangles) drawn in the last bake
+  int charts_drawn = 0;       // atlas triangles sent to the rasterizer by the last Draw (after culling)
+  int draw_calls = 0;         // draw calls the last Draw made (a batch of parts counts once)
+  int charts = 0;             // in the atlas
+  int64_t gain_resolves = 0;  // parts resolved again because their fill gain moved
+  double occupancy = 0.0;     // of the layout
 };
 
 class AtlasRenderer {
@@ -345,6 +346,7 @@ class AtlasRenderer {
   cv::Mat scratch_rgba_;
   std::vector<std::pair<float, int>> draw_order_;
   int64_t bakes_ = 0;
+  int64_t gain_resolves_ = 0;
   int64_t frames_ = 0;
   int parts_baked_ = 0;
   int charts_baked_ = 0;

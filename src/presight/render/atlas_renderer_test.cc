@@ -679,6 +679,7 @@ TEST_F(AtlasRendererTest, AFillGainScalesOnlyTheUnseenTexelsOfItsOwnPart) {
   EXPECT_GT(kept, 100);
   EXPECT_EQ(drawn_first->AppliedFillGain(kWallId), gain);
   EXPECT_EQ(drawn_first->AppliedFillGain(kBoxId), Eigen::Vector3f::Ones());
+  EXPECT_EQ(drawn_first->stats().gain_resolves, 1);
 
   // The box's texels resolved again keep their own gain (1).
   drawn_first->Forget({kBoxId});
@@ -689,6 +690,7 @@ TEST_F(AtlasRendererTest, AFillGainScalesOnlyTheUnseenTexelsOfItsOwnPart) {
   drawn_first->SetFillGain(kWallId, gain * 1.005f);
   EXPECT_EQ(cv::norm(draw(*drawn_first).first.mat(), after.mat(), cv::NORM_INF), 0.0);
   EXPECT_EQ(drawn_first->AppliedFillGain(kWallId), gain);
+  EXPECT_EQ(drawn_first->stats().gain_resolves, 1);
   drawn_first->SetFillGain(kWallId, gain);
 
   // The same gain set before a bake in steps: the bake resolves the wall's charts again with it.
