@@ -1369,7 +1369,7 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   }
   std::sort(draw_order_.begin(), draw_order_.end());
   // What to draw, nearest first: parts outside the view are not sent to the rasterizer at all; the back faces of a
-  // closed mesh are hidden behind its front faces, never drawn. The batch's slots get their matrices and gains.
+  // closed mesh are hidden behind its front faces, never drawn. The batch's slots get their matrices.
   const bool batching = draw_batching_ && batch_slots_ > 0 && (base_variant & kDrawSurface) == 0;
   int slots_used = 0;
   draw_items_.clear();
@@ -1395,6 +1395,14 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     }
     draw_items_.push_back(item);
   }
+  // The parts drawn alone first (moved parts, relit: the arm, mostly in front of what it works on), then the
+  // batched ones in two calls, closed meshes (back faces culled) and then the others (walls, floors: behind
+  // them), each group nearest first: a call for each run of batched parts between two drawn alone cost llvmpipe
+  // about 15 us of the main thread each.
+  std::stable_sort(draw_items_.begin(), draw_items_.end(), [](const DrawItem& a, const DrawItem& b) {
+    const auto rank = [](const DrawItem& item) { return item.slot < 0 ? 0 : (item.cull ? 1 : 2); };
+    return rank(a) < rank(b);
+  });
   if (slots_used > 0) {
     // The matrices of the slots up to the last one used. Written before the target is cleared: llvmpipe waits for
     // the frames that read this buffer before it writes it, and a clear already recorded would then run as a pass
