@@ -370,22 +370,15 @@ void main() { o_z = vec4(v_z, 0.0, 0.0, 0.0); }
 // The draw is compiled per variant (AtlasRenderer::DrawProgram, built when first used): RELIGHT carries the relighting
 // factor of a moved part, CONSTANT draws a part the atlas does not hold in one colour, SURFACE writes the camera depth,
 // the weight and the ids besides the colour (an operator's screen needs colour alone), FILL_WITH_MODEL shows the
-// model's own colour where no image saw a texel (the display atlas holds it times its part's fill gain), BATCH draws
-// many parts in one call, each vertex taking its part's matrix from a uniform block by the slot it carries. On llvmpipe
-// every varying and output costs per fragment, so each draw carries only what it uses.
+// model's own colour where no image saw a texel (the display atlas holds it times its part's fill gain). The batch of
+// parts drawn in one call is drawn with the plain variant, its vertices in the world (u_clip_from_part is then the
+// clip-from-world matrix). On llvmpipe every varying and output costs per fragment, so each draw carries only what it
+// uses.
 constexpr const char* kDrawVertexShader = R"(
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec2 a_uv;
-#if BATCH
-// The batch's vertices carry their part's slot: its matrix (AtlasRenderer::Draw).
-layout(location = 3) in float a_slot;
-layout(std140, binding = 1) uniform BatchParts {
-  mat4 clip_from_part[BATCH_SLOTS];
-} u_batch;
-#else
 uniform mat4 u_clip_from_part;
-#endif
 #if !CONSTANT
 out vec2 v_uv;
 #endif
@@ -406,11 +399,7 @@ void main() {
 #if SURFACE
   v_z = dot(u_camera_z_from_part.xyz, a_position) + u_camera_z_from_part.w;
 #endif
-#if BATCH
-  gl_Position = u_batch.clip_from_part[int(a_slot)] * vec4(a_position, 1.0);
-#else
   gl_Position = u_clip_from_part * vec4(a_position, 1.0);
-#endif
 }
 )";
 constexpr const char* kDrawFragmentShader = R"(
@@ -458,6 +447,11 @@ void main() {
 #endif
 }
 )";
+
+// Whether two poses agree to well below what float vertices resolve (a part of the batch is drawn there).
+bool SamePose(const Rigid3& a, const Rigid3& b) {
+  return (a.translation() - b.translation()).norm() <= 1e-9 && a.rotation().angularDistance(b.rotation()) <= 1e-9;
+}
 
 void StoreMatrix(const Eigen::Matrix4d& m, float* out) {
   const Eigen::Matrix4f f = m.cast<float>();
@@ -570,32 +564,40 @@ AtlasRenderer::~AtlasRenderer() {
   glDeleteRenderbuffers(1, &visibility_depth_);
   glDeleteVertexArrays(1, &empty_vertex_array_);
   glDeleteVertexArrays(1, &batch_vertex_array_);
-  const unsigned buffers[] = {batch_vertex_buffer_, batch_index_buffer_, batch_uniforms_};
+  const unsigned buffers[] = {batch_vertex_buffer_, batch_index_buffer_};
   glDeleteBuffers(static_cast<GLsizei>(std::size(buffers)), buffers);
 }
 
-Status AtlasRenderer::BuildBatch() {
-  // A slot's matrix takes 4 vec4 of the uniform block.
-  GLint block_bytes = 0;
-  glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &block_bytes);
-  const int capacity = std::min(static_cast<int>(block_bytes / (16 * sizeof(float))), 1024);
+Status AtlasRenderer::BuildBatch(const model::SceneSnapshot& reference) {
   std::vector<float> vertices;
   std::vector<unsigned> indices;
-  for (const photometry::AtlasPartLayout& layout : atlas_.parts) {
-    if (static_cast<int>(batch_parts_.size()) >= capacity) break;
-    if (source_mesh_of_part_.count(layout.part_id) == 0) continue;
-    const model::TriangleMesh& mesh = *layout.mesh;
-    const int slot = static_cast<int>(batch_parts_.size());
-    const auto base = static_cast<unsigned>(vertices.size() / 9);
-    batch_parts_[layout.part_id] = {slot, static_cast<int>(indices.size()), 3 * mesh.triangle_count()};
-    AppendInterleavedVertices(mesh, vertices, {static_cast<float>(slot)});
+  for (const model::PosedPart& part : reference.parts) {
+    const photometry::AtlasPartLayout* layout = atlas_.Find(part.part_id);
+    if (layout == nullptr || source_mesh_of_part_.count(part.part_id) == 0 || batch_parts_.count(part.part_id) != 0) {
+      continue;
+    }
+    const model::TriangleMesh& mesh = *layout->mesh;
+    const std::size_t start = vertices.size();
+    const auto base = static_cast<unsigned>(start / 8);
+    batch_parts_[part.part_id] = {static_cast<int>(indices.size()), 3 * mesh.triangle_count(), part.world_from_part};
+    AppendInterleavedVertices(mesh, vertices);
+    // Positions and normals into the world (in double, then rounded once).
+    const Eigen::Matrix3d rotation = part.world_from_part.RotationMatrix();
+    const Eigen::Vector3d translation = part.world_from_part.translation();
+    for (std::size_t v = start; v < vertices.size(); v += 8) {
+      const Eigen::Vector3d p = rotation * Eigen::Vector3d(vertices[v], vertices[v + 1], vertices[v + 2]) + translation;
+      const Eigen::Vector3d n = rotation * Eigen::Vector3d(vertices[v + 3], vertices[v + 4], vertices[v + 5]);
+      for (int k = 0; k < 3; ++k) {
+        vertices[v + k] = static_cast<float>(p[k]);
+        vertices[v + 3 + k] = static_cast<float>(n[k]);
+      }
+    }
     for (const Eigen::Vector3i& t : mesh.triangles) {
       for (int k = 0; k < 3; ++k) indices.push_back(base + static_cast<unsigned>(t[k]));
     }
   }
-  batch_slots_ = static_cast<int>(batch_parts_.size());
-  if (batch_slots_ == 0) return OkStatus();
-  // The parts' vertices in the cache's layout, each followed by its slot (attribute 3).
+  if (batch_parts_.empty()) return OkStatus();
+  // The parts' vertices in the cache's layout.
   const auto buffer = [](const auto& data) {
     unsigned name = 0;
     glCreateBuffers(1, &name);
@@ -604,14 +606,7 @@ Status AtlasRenderer::BuildBatch() {
   };
   batch_vertex_buffer_ = buffer(vertices);
   batch_index_buffer_ = buffer(indices);
-  batch_vertex_array_ = MakeInterleavedVertexArray(batch_vertex_buffer_, batch_index_buffer_, 1);
-  glEnableVertexArrayAttrib(batch_vertex_array_, 3);
-  glVertexArrayAttribFormat(batch_vertex_array_, 3, 1, GL_FLOAT, GL_FALSE, 8 * sizeof(float));
-  glVertexArrayAttribBinding(batch_vertex_array_, 3, 0);
-  batch_staging_.assign(static_cast<std::size_t>(batch_slots_) * 16, 0.0f);
-  glCreateBuffers(1, &batch_uniforms_);
-  glNamedBufferData(batch_uniforms_, static_cast<GLsizeiptr>(batch_staging_.size() * sizeof(float)),
-                    batch_staging_.data(), GL_DYNAMIC_DRAW);
+  batch_vertex_array_ = MakeInterleavedVertexArray(batch_vertex_buffer_, batch_index_buffer_);
   if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
     return Error(ErrorCode::kInternal, StringPrintf("atlas renderer: the batch's buffers (GL error 0x%x)", error));
   }
@@ -832,7 +827,7 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
     r->charts_ += mesh.triangle_count();
     r->resolve_rects_[layout.part_id] = std::make_shared<const model::TriangleMesh>(std::move(rects));
   }
-  PRESIGHT_TRY(r->BuildBatch());
+  PRESIGHT_TRY(r->BuildBatch(reference));
   r->ClearAccumulation();
   PRESIGHT_TRY(r->Resolve(0));
   return r;
@@ -1315,15 +1310,12 @@ Result<const GlProgram*> AtlasRenderer::DrawProgram(int variant) {
   const bool surface = (variant & kDrawSurface) != 0;
   const bool relight = (variant & kDrawRelight) != 0;
   const bool constant = (variant & kDrawConstant) != 0;
-  const bool batch = (variant & kDrawBatch) != 0;
-  PRESIGHT_CHECK(!batch || !(surface || relight || constant), "a batch draws colour alone, of atlas parts not relit");
   const std::string prelude = StringPrintf(
-      "#version 450 core\n#define FILL_WITH_MODEL %d\n#define SURFACE %d\n#define RELIGHT %d\n#define CONSTANT %d\n"
-      "#define BATCH %d\n#define BATCH_SLOTS %d\n",
-      fill, surface, relight, constant, batch, std::max(batch_slots_, 1));
+      "#version 450 core\n#define FILL_WITH_MODEL %d\n#define SURFACE %d\n#define RELIGHT %d\n#define CONSTANT %d\n",
+      fill, surface, relight, constant);
   const std::string vertex = std::string(kRelightGlsl) + kDrawVertexShader;
-  const std::string name = StringPrintf("atlas draw (fill %d, surface %d, relight %d, constant %d, batch %d)", fill,
-                                        surface, relight, constant, batch);
+  const std::string name =
+      StringPrintf("atlas draw (fill %d, surface %d, relight %d, constant %d)", fill, surface, relight, constant);
   PRESIGHT_ASSIGN_OR_RETURN(program, GlProgram::Build(name, prelude, vertex.c_str(), kDrawFragmentShader));
   glProgramUniform1i(program.id(), program.Uniform("u_atlas"), 0);
   if (relight) UploadLamps(program);
@@ -1358,6 +1350,7 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   const GlProgram* program = nullptr;
   const Eigen::Matrix4d clip_from_camera = ClipFromCamera(camera.model, camera.near_plane, camera.far_plane);
   const Rigid3 camera_from_world = camera.world_from_camera.Inverse();
+  const Eigen::Matrix4d clip_from_world = clip_from_camera * camera_from_world.ToMatrix();
   draw_order_.clear();
   charts_drawn_ = 0;
   draw_calls_ = 0;
@@ -1369,9 +1362,9 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   }
   std::sort(draw_order_.begin(), draw_order_.end());
   // What to draw, nearest first: parts outside the view are not sent to the rasterizer at all; the back faces of a
-  // closed mesh are hidden behind its front faces, never drawn. The batch's slots get their matrices.
-  const bool batching = draw_batching_ && batch_slots_ > 0 && (base_variant & kDrawSurface) == 0;
-  int slots_used = 0;
+  // closed mesh are hidden behind its front faces, never drawn. A part of the batch is drawn in it while it is where
+  // the batch holds it.
+  const bool batching = draw_batching_ && !batch_parts_.empty() && (base_variant & kDrawSurface) == 0;
   draw_items_.clear();
   for (const auto& [distance, index] : draw_order_) {
     const model::PosedPart& part = snapshot_now.parts[index];
@@ -1388,11 +1381,7 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     item.camera_from_part = camera_from_part;
     item.cull = draw.cull_back_faces || (draw_culling_ && in_atlas && closed_parts_.count(part.part_id) != 0);
     const auto batched = batching && in_atlas && !item.relit ? batch_parts_.find(part.part_id) : batch_parts_.end();
-    if (batched != batch_parts_.end()) {
-      item.slot = batched->second.slot;
-      StoreMatrix(clip_from_camera * camera_from_part.ToMatrix(), batch_staging_.data() + 16 * item.slot);
-      slots_used = std::max(slots_used, item.slot + 1);
-    }
+    item.batched = batched != batch_parts_.end() && SamePose(batched->second.world_from_part, part.world_from_part);
     draw_items_.push_back(item);
   }
   // The parts drawn alone first (moved parts, relit: the arm, mostly in front of what it works on), then the
@@ -1400,17 +1389,9 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   // them), each group nearest first: a call for each run of batched parts between two drawn alone cost llvmpipe
   // about 15 us of the main thread each.
   std::stable_sort(draw_items_.begin(), draw_items_.end(), [](const DrawItem& a, const DrawItem& b) {
-    const auto rank = [](const DrawItem& item) { return item.slot < 0 ? 0 : (item.cull ? 1 : 2); };
+    const auto rank = [](const DrawItem& item) { return !item.batched ? 0 : (item.cull ? 1 : 2); };
     return rank(a) < rank(b);
   });
-  if (slots_used > 0) {
-    // The matrices of the slots up to the last one used. Written before the target is cleared: llvmpipe waits for
-    // the frames that read this buffer before it writes it, and a clear already recorded would then run as a pass
-    // of its own over the whole target instead of in each tile as the tile is drawn.
-    glNamedBufferSubData(batch_uniforms_, 0, static_cast<GLsizeiptr>(16 * slots_used * sizeof(float)),
-                         batch_staging_.data());
-    glBindBufferBase(GL_UNIFORM_BUFFER, 1, batch_uniforms_);
-  }
   target.BindAndClear(draw.clear_srgb, draw.write_depth, draw.write_ids);
   bool culling = draw.cull_back_faces;
   SetModelDrawState(culling);
@@ -1437,16 +1418,18 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   const std::vector<model::Material>* materials = snapshot_now.materials.get();
   for (std::size_t item = 0; item < draw_items_.size();) {
     const DrawItem& first = draw_items_[item];
-    if (first.slot >= 0) {
+    if (first.batched) {
       // A run of batched parts with the same face culling: one call.
       std::size_t end = item;
       batch_runs_.clear();
-      for (; end < draw_items_.size() && draw_items_[end].slot >= 0 && draw_items_[end].cull == first.cull; ++end) {
+      for (; end < draw_items_.size() && draw_items_[end].batched && draw_items_[end].cull == first.cull; ++end) {
         const BatchPart& part = batch_parts_.at(snapshot_now.parts[draw_items_[end].index].part_id);
         batch_runs_.emplace_back(part.first_index / 3, part.index_count / 3);
         charts_drawn_ += part.index_count / 3;
       }
-      PRESIGHT_TRY(use(base_variant | kDrawBatch));
+      PRESIGHT_TRY(use(base_variant));
+      StoreMatrix(clip_from_world, matrix);
+      glUniformMatrix4fv(program->Uniform("u_clip_from_part"), 1, GL_FALSE, matrix);
       set_culling(first.cull);
       glBindVertexArray(batch_vertex_array_);
       MultiDraw(batch_runs_, 3);

@@ -191,10 +191,12 @@ class AtlasRenderer {
   // of parts whose mesh is closed (hidden behind its front faces); on by default; off draws everything, for
   // comparison: the image is the same.
   void set_draw_culling(bool on) { draw_culling_ = on; }
-  // A frame that writes colour alone draws the atlas parts that are not relit in one batch: one call for each
-  // run of them in the nearest-first order with the same face culling, instead of one per part (llvmpipe spends
-  // about 15 us of the main thread on each call before it shades a pixel). On by default; off draws each part
-  // alone, for comparison: the image is the same.
+  // A frame that writes colour alone draws the atlas parts at their reference poses (where the snapshot given to
+  // Create has them: everything that has not moved) from one vertex array that holds them in the world, in two
+  // calls (closed meshes with back faces culled, then the others, each nearest first), after the parts drawn alone
+  // (moved, relit), instead of one call per part (llvmpipe spends about 15 us of the main thread on each call
+  // before it shades a pixel, and the batch's vertices need no matrix of their own). On by default; off draws
+  // each part alone, for comparison: the image is the same.
   void set_draw_batching(bool on) { draw_batching_ = on; }
 
  private:
@@ -241,30 +243,26 @@ class AtlasRenderer {
   std::set<int> closed_parts_;  // parts whose mesh is closed (TriangleMesh::IsClosed): back faces culled
   bool draw_culling_ = true;
   bool draw_batching_ = true;
-  // The batch: every atlas part's layout mesh (up to batch_slots_ parts) in one vertex array, each vertex with
-  // its part's slot (a float after position, normal and uv), and a uniform block of each slot's matrix, written
-  // by each Draw for the parts it batches.
+  // The batch: every atlas part's layout mesh in one vertex array, in the world at the part's pose in the
+  // reference snapshot given to Create (where a part of the batch must be for Draw to draw it in the batch).
   struct BatchPart {
-    int slot = 0;
     int first_index = 0;
     int index_count = 0;
+    Rigid3 world_from_part;
   };
-  Status BuildBatch();
+  Status BuildBatch(const model::SceneSnapshot& reference);
   std::map<int, BatchPart> batch_parts_;  // by part id
-  int batch_slots_ = 0;
   unsigned batch_vertex_array_ = 0;
   unsigned batch_vertex_buffer_ = 0;
   unsigned batch_index_buffer_ = 0;
-  unsigned batch_uniforms_ = 0;
-  std::vector<float> batch_staging_;  // the uniform block's contents
   // A Draw's parts in the order drawn: snapshot index, its layout (null: the atlas does not hold it), whether
-  // it is relit, its pose, batch slot (-1: drawn alone), face culling.
+  // it is relit, its pose, whether it is drawn in the batch, face culling.
   struct DrawItem {
     int index = 0;
     const photometry::AtlasPartLayout* layout = nullptr;
     bool relit = false;
     Rigid3 camera_from_part;
-    int slot = -1;
+    bool batched = false;
     bool cull = false;
   };
   std::vector<DrawItem> draw_items_;
@@ -321,8 +319,7 @@ class AtlasRenderer {
   static constexpr int kDrawSurface = 2;   // depth, weight and ids besides the colour
   static constexpr int kDrawRelight = 4;   // a moved part, relit
   static constexpr int kDrawConstant = 8;  // a part the atlas does not hold, in its material's colour
-  static constexpr int kDrawBatch = 16;    // many parts in one call (colour only, not relit, atlas parts)
-  static constexpr int kDrawVariants = 32;
+  static constexpr int kDrawVariants = 16;
   Result<const GlProgram*> DrawProgram(int variant);
   std::array<GlProgram, kDrawVariants> draw_programs_;
   unsigned accumulation_ = 0;  // RGBA16F

@@ -759,37 +759,42 @@ TEST_F(AtlasRendererTest, ABatchedDrawShowsWhatDrawingEachPartAloneShows) {
   // The layout holds every part but 7, which is drawn in its material's colour.
   model::SceneSnapshot held = scene;
   held.parts.pop_back();
-  AtlasRelighting relighting;
-  relighting.enabled = true;
-  auto atlas = AtlasRenderer::Create(Layout(held, 0.01), scene, {}, relighting);
-  ASSERT_TRUE(atlas.ok()) << atlas.error().message();
-  const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
-  // Half the view baked: the other half shows the model's colour times each part's fill gain.
-  SourceImage source = Source(Photograph(scene, camera).first, camera);
-  source.valid = Mask(kWidth, kHeight, false);
-  source.valid.mat().colRange(0, kWidth / 2).setTo(1);
-  ASSERT_TRUE((*atlas)->Bake(source, scene, {}).ok());
-  for (int id = 1; id <= 6; ++id) (*atlas)->SetFillGain(id, Eigen::Vector3f(0.5f + 0.2f * id, 1.0f, 1.6f - 0.2f * id));
-  // Box 3 has moved: it is relit, so drawn alone, between the batched parts.
-  model::SceneSnapshot now = scene;
-  now.parts[2].world_from_part = Rigid3::Translation(Eigen::Vector3d(0.0, 0.05, 0.0)) * now.parts[2].world_from_part;
-  DrawOptions colour_only;
-  colour_only.write_depth = false;
-  colour_only.write_ids = false;
-  for (const RenderCamera& view : {camera, CameraAt({0.3, 0.2, -0.1})}) {
-    (*atlas)->set_draw_batching(true);
-    ASSERT_TRUE((*atlas)->Draw(now, view, colour_only, /*fill_untextured_with_model=*/true, *target_).ok());
-    const int batched_calls = (*atlas)->stats().draw_calls;
-    const Image batched = *target_->ReadColour();
-    const Mask batched_seen = *target_->ReadSeenMask();
-    (*atlas)->set_draw_batching(false);
-    ASSERT_TRUE((*atlas)->Draw(now, view, colour_only, /*fill_untextured_with_model=*/true, *target_).ok());
-    const int alone_calls = (*atlas)->stats().draw_calls;
-    EXPECT_GE(alone_calls, 5);
-    EXPECT_LT(batched_calls, alone_calls);
-    EXPECT_GT(batched_seen.CountValid(), kWidth * kHeight / 8);
-    EXPECT_EQ(cv::norm(batched.mat(), target_->ReadColour()->mat(), cv::NORM_INF), 0.0);
-    EXPECT_EQ(cv::countNonZero(batched_seen.mat() != target_->ReadSeenMask()->mat()), 0);
+  // Box 3 has moved: with relighting it is relit, so drawn alone, before the batched parts; without, it is drawn
+  // alone all the same (the batch holds it where it was).
+  for (const bool relit : {true, false}) {
+    SCOPED_TRACE(relit ? "relit" : "not relit");
+    AtlasRelighting relighting;
+    relighting.enabled = relit;
+    auto atlas = AtlasRenderer::Create(Layout(held, 0.01), scene, {}, relighting);
+    ASSERT_TRUE(atlas.ok()) << atlas.error().message();
+    const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+    // Half the view baked: the other half shows the model's colour times each part's fill gain.
+    SourceImage source = Source(Photograph(scene, camera).first, camera);
+    source.valid = Mask(kWidth, kHeight, false);
+    source.valid.mat().colRange(0, kWidth / 2).setTo(1);
+    ASSERT_TRUE((*atlas)->Bake(source, scene, {}).ok());
+    for (int id = 1; id <= 6; ++id)
+      (*atlas)->SetFillGain(id, Eigen::Vector3f(0.5f + 0.2f * id, 1.0f, 1.6f - 0.2f * id));
+    model::SceneSnapshot now = scene;
+    now.parts[2].world_from_part = Rigid3::Translation(Eigen::Vector3d(0.0, 0.05, 0.0)) * now.parts[2].world_from_part;
+    DrawOptions colour_only;
+    colour_only.write_depth = false;
+    colour_only.write_ids = false;
+    for (const RenderCamera& view : {camera, CameraAt({0.3, 0.2, -0.1})}) {
+      (*atlas)->set_draw_batching(true);
+      ASSERT_TRUE((*atlas)->Draw(now, view, colour_only, /*fill_untextured_with_model=*/true, *target_).ok());
+      const int batched_calls = (*atlas)->stats().draw_calls;
+      const Image batched = *target_->ReadColour();
+      const Mask batched_seen = *target_->ReadSeenMask();
+      (*atlas)->set_draw_batching(false);
+      ASSERT_TRUE((*atlas)->Draw(now, view, colour_only, /*fill_untextured_with_model=*/true, *target_).ok());
+      const int alone_calls = (*atlas)->stats().draw_calls;
+      EXPECT_GE(alone_calls, 5);
+      EXPECT_LT(batched_calls, alone_calls);
+      EXPECT_GT(batched_seen.CountValid(), kWidth * kHeight / 8);
+      EXPECT_EQ(cv::norm(batched.mat(), target_->ReadColour()->mat(), cv::NORM_INF), 0.0);
+      EXPECT_EQ(cv::countNonZero(batched_seen.mat() != target_->ReadSeenMask()->mat()), 0);
+    }
   }
 }
 
