@@ -262,9 +262,11 @@ uniform sampler2D u_model_fill;
 uniform usampler2D u_redirect;
 uniform usampler2D u_owner;  // the part's index in the atlas + 1, 0 outside the charts
 uniform sampler2D u_gains;   // the fill gain applied to each owner's unseen texels (1 for owner 0)
+uniform uint u_only_owner;   // not 0: only the texels that take their colour from this owner's are written
 layout(location = 0) out vec4 o_colour;
 void main() {
   ivec2 at = ivec2(texelFetch(u_redirect, ivec2(gl_FragCoord.xy), 0).xy);
+  if (u_only_owner != 0u && texelFetch(u_owner, at, 0).r != u_only_owner) discard;
   vec4 sum = texelFetch(u_accumulation, at, 0);
   if (sum.a > 0.0) {
     o_colour = vec4(clamp(sum.rgb / sum.a, 0.0, 1.0), 1.0);
@@ -295,8 +297,11 @@ vec4 Accumulated(ivec2 q, ivec2 size) {
 }
 const ivec2 kDirections[8] = ivec2[8](ivec2(1, 0), ivec2(-1, 0), ivec2(0, 1), ivec2(0, -1), ivec2(1, 1),
                                       ivec2(-1, 1), ivec2(1, -1), ivec2(-1, -1));
+uniform usampler2D u_owner;
+uniform uint u_only_owner;  // as in the resolve
 void main() {
   ivec2 at = ivec2(texelFetch(u_redirect, ivec2(gl_FragCoord.xy), 0).xy);
+  if (u_only_owner != 0u && texelFetch(u_owner, at, 0).r != u_only_owner) discard;
   vec4 sum = texelFetch(u_accumulation, at, 0);
   if (sum.a != 0.0) discard;  // seen (or outside the charts): the resolve's colour stands
   // A chart texel no image saw: the nearest seen texels of its chart (a triangle: convex, so a straight
@@ -664,6 +669,7 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   for (const GlProgram* infer : {&r->infer_program_, &r->infer_rects_program_}) {
     glProgramUniform1i(infer->id(), infer->Uniform("u_accumulation"), 0);
     glProgramUniform1i(infer->id(), infer->Uniform("u_redirect"), 2);
+    glProgramUniform1i(infer->id(), infer->Uniform("u_owner"), 3);
     glProgramUniform1i(infer->id(), infer->Uniform("u_infer_stride"), stride);
   }
   glCreateVertexArrays(1, &r->empty_vertex_array_);
@@ -872,13 +878,13 @@ std::vector<int> AtlasRenderer::TakeFillGainChanges() {
 }
 
 void AtlasRenderer::ResolveParts(const std::vector<int>& part_ids) {
-  std::vector<std::pair<int, std::vector<std::pair<int, int>>>> parts;
   for (int id : part_ids) {
-    if (const photometry::AtlasPartLayout* layout = atlas_.Find(id)) {
-      parts.push_back({id, {{0, layout->mesh->triangle_count()}}});
-    }
+    const photometry::AtlasPartLayout* layout = atlas_.Find(id);
+    if (layout == nullptr) continue;
+    // A part no bake reached has no seen texel to infer from.
+    ResolveRects({{id, {{0, layout->mesh->triangle_count()}}}}, seen_parts_.count(id) != 0 ? pending_infer_radius_ : 0,
+                 /*own_texels_only=*/true);
   }
-  if (!parts.empty()) ResolveRects(parts, pending_infer_radius_);
 }
 
 void AtlasRenderer::MultiDraw(const std::vector<std::pair<int, int>>& runs, int indices_per_triangle) {
@@ -956,6 +962,7 @@ void AtlasRenderer::ClearAccumulation() {
 
 void AtlasRenderer::ForgetAll() {
   FinishBake();
+  seen_parts_.clear();
   ClearAccumulation();
   (void)Resolve(0);  // nothing is seen, so nothing can be inferred
 }
@@ -972,16 +979,16 @@ void AtlasRenderer::Forget(const std::vector<int>& part_ids) {
     glBindVertexArray(buffers.vertex_array);
     glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
     forgotten.push_back({id, {{0, layout->mesh->triangle_count()}}});
+    seen_parts_.erase(id);
   }
   glBindVertexArray(0);
-  // Only these parts' texels change, and none of their charts holds a seen texel to infer from (the
-  // rectangles reach a texel into neighbouring charts: an inferred texel there shows the model's colour
-  // until its chart is baked again).
-  ResolveRects(forgotten, 0);
+  // Only these parts' texels change (their rectangles reach into neighbouring charts, whose texels are left
+  // as they are), and none of their charts holds a seen texel to infer from.
+  ResolveRects(forgotten, 0, /*own_texels_only=*/true);
 }
 
 void AtlasRenderer::ResolveRects(const std::vector<std::pair<int, std::vector<std::pair<int, int>>>>& parts,
-                                 int infer_radius) {
+                                 int infer_radius, bool own_texels_only) {
   BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
   BindResolveTextures();
   for (const GlProgram* pass : {&resolve_rects_program_, &infer_rects_program_}) {
@@ -991,6 +998,9 @@ void AtlasRenderer::ResolveRects(const std::vector<std::pair<int, std::vector<st
     }
     glUseProgram(pass->id());
     for (const auto& [part_id, runs] : parts) {
+      const auto owner = owner_of_part_.find(part_id);
+      glUniform1ui(pass->Uniform("u_only_owner"),
+                   own_texels_only && owner != owner_of_part_.end() ? static_cast<GLuint>(owner->second) : 0u);
       const MeshBuffers& buffers = cache_.Mesh(resolve_rects_.at(part_id));
       glBindVertexArray(buffers.vertex_array);
       MultiDraw(runs, 6);
@@ -1074,11 +1084,16 @@ void AtlasRenderer::ContinueBake(int64_t texels) {
     Accumulate(texels);
     return;
   }
+  if (pending_part_ == baked_runs_.size()) {
+    // Then the parts whose fill gain moved, one a step.
+    if (regain_next_ < regain_parts_.size()) ResolveParts({regain_parts_[regain_next_++]});
+    return;
+  }
   slice_.clear();
   int64_t taken = 0;
   const model::TriangleMesh* rects = nullptr;
   int rects_of = -1;
-  while (bake_pending() && (slice_.empty() || taken < texels)) {
+  while (pending_part_ < baked_runs_.size() && (slice_.empty() || taken < texels)) {
     const auto& [part_id, runs] = baked_runs_[pending_part_];
     const auto& [first, count] = runs[pending_run_];
     const int chart = first + pending_offset_;
@@ -1186,12 +1201,10 @@ Status AtlasRenderer::BeginBake(const SourceImage& source, const model::SceneSna
     baked_runs_.emplace_back(part.part_id, runs_);
     ++parts_baked_;
   }
-  // The parts whose fill gain moved: every chart of theirs resolved again after the bake's own.
-  for (int id : TakeFillGainChanges()) {
-    if (const photometry::AtlasPartLayout* layout = atlas_.Find(id)) {
-      baked_runs_.push_back({id, {{0, layout->mesh->triangle_count()}}});
-    }
-  }
+  // The parts whose fill gain moved: resolved again after the bake's own charts (their own texels).
+  for (const auto& [id, runs] : baked_runs_) seen_parts_.insert(id);
+  regain_parts_ = TakeFillGainChanges();
+  regain_next_ = 0;
   ++bakes_;
   accumulate_next_ = 0;
   pending_part_ = 0;
@@ -1201,6 +1214,7 @@ Status AtlasRenderer::BeginBake(const SourceImage& source, const model::SceneSna
   if (!options.cull_charts) {
     Accumulate(std::numeric_limits<int64_t>::max());
     pending_part_ = baked_runs_.size();
+    regain_next_ = regain_parts_.size();  // the whole atlas is resolved
     return Resolve(options.infer_radius);
   }
   // The accumulation, then the texels the drawn charts can change, by ContinueBake.

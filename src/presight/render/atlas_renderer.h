@@ -146,7 +146,10 @@ class AtlasRenderer {
                    const AtlasBakeOptions& options);
   void ContinueBake(int64_t texels);
   void FinishBake();
-  bool bake_pending() const { return accumulate_next_ < bake_parts_.size() || pending_part_ < baked_runs_.size(); }
+  bool bake_pending() const {
+    return accumulate_next_ < bake_parts_.size() || pending_part_ < baked_runs_.size() ||
+           regain_next_ < regain_parts_.size();
+  }
   // Forgets what the images showed of these parts (their texels go back to the model's colour).
   void Forget(const std::vector<int>& part_ids);
   // Forgets everything the images showed.
@@ -204,8 +207,10 @@ class AtlasRenderer {
   // Resolves the whole display atlas (inferring with `infer_radius`).
   Status Resolve(int infer_radius);
   // Resolves the rectangles of the charts in `parts` (part id, runs of its atlas triangles), then infers
-  // over them with `infer_radius` (0: no inference).
-  void ResolveRects(const std::vector<std::pair<int, std::vector<std::pair<int, int>>>>& parts, int infer_radius);
+  // over them with `infer_radius` (0: no inference); with own_texels_only, only the texels each part owns
+  // (those that take their colour from its chart texels), not those of neighbouring charts the rectangles reach.
+  void ResolveRects(const std::vector<std::pair<int, std::vector<std::pair<int, int>>>>& parts, int infer_radius,
+                    bool own_texels_only = false);
   // Blends the charts of the bake's next parts into the accumulation, about `texels` texels of their
   // rectangles (at least one part).
   void Accumulate(int64_t texels);
@@ -232,8 +237,13 @@ class AtlasRenderer {
   // updated (and uploaded); the caller resolves them again.
   std::vector<int> TakeFillGainChanges();
   void UploadAppliedGains();
-  // Resolves every chart of these parts again, with the last bake's inference radius.
+  // Resolves every texel these parts own again, with the last bake's inference radius for a part a bake has
+  // reached since it was last forgotten (seen_parts_), without inference for the others.
   void ResolveParts(const std::vector<int>& part_ids);
+  std::set<int> seen_parts_;
+  // The parts whose fill gain moved at BeginBake, resolved one a ContinueBake after the bake's charts.
+  std::vector<int> regain_parts_;
+  std::size_t regain_next_ = 0;
   // Draws the runs [first, first + count) of the bound element buffer, indices_per_triangle indices per
   // unit of a run (3 for a chart, 6 for a chart's resolve rectangle).
   void MultiDraw(const std::vector<std::pair<int, int>>& runs, int indices_per_triangle);

@@ -681,10 +681,11 @@ TEST_F(AtlasRendererTest, AFillGainScalesOnlyTheUnseenTexelsOfItsOwnPart) {
   EXPECT_EQ(drawn_first->AppliedFillGain(kBoxId), Eigen::Vector3f::Ones());
   EXPECT_EQ(drawn_first->stats().gain_resolves, 1);
 
-  // The box's texels resolved again keep their own gain (1).
+  // The box's texels resolved again keep their own gain (1), and the wall keeps what it showed.
   drawn_first->Forget({kBoxId});
   const Image box_again = draw(*drawn_first).first;
   EXPECT_EQ(cv::norm(box_again.mat(), after.mat(), cv::NORM_INF, part_ids.mat() == kBoxId), 0.0);
+  EXPECT_EQ(cv::norm(box_again.mat(), after.mat(), cv::NORM_INF, part_ids.mat() == kWallId), 0.0);
 
   // Within the tolerance (1 %), the texels keep the gain they show.
   drawn_first->SetFillGain(kWallId, gain * 1.005f);
