@@ -266,12 +266,13 @@ uniform uint u_only_owner;   // not 0: only the texels that take their colour fr
 layout(location = 0) out vec4 o_colour;
 void main() {
   ivec2 at = ivec2(texelFetch(u_redirect, ivec2(gl_FragCoord.xy), 0).xy);
-  if (u_only_owner != 0u && texelFetch(u_owner, at, 0).r != u_only_owner) discard;
+  uint owner = texelFetch(u_owner, at, 0).r;
+  if (u_only_owner != 0u && owner != u_only_owner) discard;
   vec4 sum = texelFetch(u_accumulation, at, 0);
   if (sum.a > 0.0) {
     o_colour = vec4(clamp(sum.rgb / sum.a, 0.0, 1.0), 1.0);
   } else {
-    vec3 gain = texelFetch(u_gains, ivec2(int(texelFetch(u_owner, at, 0).r), 0), 0).rgb;
+    vec3 gain = texelFetch(u_gains, ivec2(int(owner), 0), 0).rgb;
     o_colour = vec4(clamp(texelFetch(u_model_fill, at, 0).rgb * gain, 0.0, 1.0), 0.0);
   }
 }
@@ -581,22 +582,12 @@ Status AtlasRenderer::BuildBatch(const model::SceneSnapshot& reference) {
     if (layout == nullptr || source_mesh_of_part_.count(part.part_id) == 0 || batch_parts_.count(part.part_id) != 0) {
       continue;
     }
-    const model::TriangleMesh& mesh = *layout->mesh;
-    const std::size_t start = vertices.size();
-    const auto base = static_cast<unsigned>(start / 8);
+    // The layout mesh carried into the world.
+    model::TriangleMesh mesh;
+    mesh.Append(*layout->mesh, part.world_from_part);
+    const auto base = static_cast<unsigned>(vertices.size() / 8);
     batch_parts_[part.part_id] = {static_cast<int>(indices.size()), 3 * mesh.triangle_count(), part.world_from_part};
     AppendInterleavedVertices(mesh, vertices);
-    // Positions and normals into the world (in double, then rounded once).
-    const Eigen::Matrix3d rotation = part.world_from_part.RotationMatrix();
-    const Eigen::Vector3d translation = part.world_from_part.translation();
-    for (std::size_t v = start; v < vertices.size(); v += 8) {
-      const Eigen::Vector3d p = rotation * Eigen::Vector3d(vertices[v], vertices[v + 1], vertices[v + 2]) + translation;
-      const Eigen::Vector3d n = rotation * Eigen::Vector3d(vertices[v + 3], vertices[v + 4], vertices[v + 5]);
-      for (int k = 0; k < 3; ++k) {
-        vertices[v + k] = static_cast<float>(p[k]);
-        vertices[v + 3 + k] = static_cast<float>(n[k]);
-      }
-    }
     for (const Eigen::Vector3i& t : mesh.triangles) {
       for (int k = 0; k < 3; ++k) indices.push_back(base + static_cast<unsigned>(t[k]));
     }
@@ -698,7 +689,6 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   r->gains_ = MakeTexture(GL_RGBA32F, owners, 1, GL_NEAREST);
   r->applied_gain_.assign(owners, Eigen::Vector3f::Ones());
   r->UploadAppliedGains();
-  for (int i = 0; i + 1 < owners; ++i) r->owner_of_part_[r->atlas_.parts[i].part_id] = i + 1;
   PRESIGHT_ASSIGN_OR_RETURN(r->accumulation_framebuffer_, MakeFramebuffer(r->accumulation_, "atlas accumulation"));
   PRESIGHT_ASSIGN_OR_RETURN(r->display_framebuffer_, MakeFramebuffer(r->display_, "display atlas"));
   PRESIGHT_ASSIGN_OR_RETURN(const unsigned fill_framebuffer, MakeFramebuffer(r->model_fill_, "atlas model fill"));
@@ -750,7 +740,7 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
       glProgramUniform3f(p, fill_program.Uniform("u_albedo"), albedo.x(), albedo.y(), albedo.z());
       glProgramUniform1f(p, fill_program.Uniform("u_uv_scale"), uv_scale);
       glProgramUniform1i(p, fill_program.Uniform("u_has_texture"), texture != 0 ? 1 : 0);
-      glProgramUniform1ui(p, fill_program.Uniform("u_owner"), static_cast<GLuint>(r->owner_of_part_.at(part.part_id)));
+      glProgramUniform1ui(p, fill_program.Uniform("u_owner"), static_cast<GLuint>(r->Owner(part.part_id)));
       if (texture != 0) glBindTextureUnit(0, texture);
       const Eigen::Vector3d up = part.world_from_part.rotation().conjugate() * model_shading.up_in_world;
       glProgramUniform3f(p, fill_program.Uniform("u_up_in_part"), static_cast<float>(up.x()),
@@ -855,18 +845,23 @@ void AtlasRenderer::UploadAppliedGains() {
   glTextureSubImage2D(gains_, 0, 0, 0, static_cast<GLsizei>(applied_gain_.size()), 1, GL_RGBA, GL_FLOAT, texels.data());
 }
 
+int AtlasRenderer::Owner(int part_id) const {
+  const auto index = atlas_.index_of_part.find(part_id);
+  return index != atlas_.index_of_part.end() ? index->second + 1 : 0;
+}
+
 Eigen::Vector3f AtlasRenderer::AppliedFillGain(int part_id) const {
-  const auto owner = owner_of_part_.find(part_id);
-  return owner != owner_of_part_.end() ? applied_gain_[owner->second] : FillGain(part_id);
+  const int owner = Owner(part_id);
+  return owner != 0 ? applied_gain_[owner] : FillGain(part_id);
 }
 
 std::vector<int> AtlasRenderer::TakeFillGainChanges() {
   std::vector<int> changed;
   if (!fill_gains_changed_) return changed;
   fill_gains_changed_ = false;
-  for (const auto& [part_id, owner] : owner_of_part_) {
+  for (const auto& [part_id, index] : atlas_.index_of_part) {
     const Eigen::Vector3f& wanted = FillGain(part_id);
-    Eigen::Vector3f& applied = applied_gain_[owner];
+    Eigen::Vector3f& applied = applied_gain_[index + 1];
     const float moved = ((wanted - applied).cwiseAbs().array() / applied.cwiseAbs().array().max(1e-6f)).maxCoeff();
     if (!(moved > kFillGainTolerance)) continue;
     applied = wanted;
@@ -998,9 +993,7 @@ void AtlasRenderer::ResolveRects(const std::vector<std::pair<int, std::vector<st
     }
     glUseProgram(pass->id());
     for (const auto& [part_id, runs] : parts) {
-      const auto owner = owner_of_part_.find(part_id);
-      glUniform1ui(pass->Uniform("u_only_owner"),
-                   own_texels_only && owner != owner_of_part_.end() ? static_cast<GLuint>(owner->second) : 0u);
+      glUniform1ui(pass->Uniform("u_only_owner"), own_texels_only ? static_cast<GLuint>(Owner(part_id)) : 0u);
       const MeshBuffers& buffers = cache_.Mesh(resolve_rects_.at(part_id));
       glBindVertexArray(buffers.vertex_array);
       MultiDraw(runs, 6);

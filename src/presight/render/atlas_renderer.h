@@ -171,9 +171,10 @@ class AtlasRenderer {
   // channel, on encoded values, with fill_untextured_with_model): an estimate of how the model's
   // colours compare with the real images (PredictiveDisplay calibrates it). Parts without their own use
   // the default, 1 until set. The display atlas holds the unseen texels times the gain, so the draw does
-  // not multiply each pixel: a part's texels are resolved again (with the last bake's inference) once its
-  // gain has moved by more than 1 % in a channel from the one they show, in the next BeginBake's steps or
-  // at the next Draw, whichever comes first. A part the atlas does not hold takes the gain at once.
+  // not multiply each pixel: the texels a part owns are resolved again (with the last bake's inference
+  // where a bake has reached the part) once its gain has moved by more than 1 % in a channel from the one
+  // they show, in the next BeginBake's steps or at the next Draw, whichever comes first. A part the atlas does not hold
+  // takes the gain at once.
   void SetFillGain(int part_id, const Eigen::Vector3f& gain) {
     fill_gain_[part_id] = gain;
     fill_gains_changed_ = true;
@@ -280,9 +281,9 @@ class AtlasRenderer {
   std::map<int, Eigen::Vector3f> fill_gain_;
   Eigen::Vector3f default_fill_gain_ = Eigen::Vector3f::Ones();
   bool fill_gains_changed_ = false;  // a gain was set since TakeFillGainChanges last looked
-  // Each atlas part's owner index (its index in atlas_.parts + 1; 0: no part) and the gain its unseen texels
-  // show, by owner (the resolve looks it up in gains_).
-  std::map<int, int> owner_of_part_;
+  // A part's owner index in the owner map: its index in atlas_.parts + 1 (0: not in the atlas).
+  int Owner(int part_id) const;
+  // The gain each owner's unseen texels show (the resolve looks it up in gains_).
   std::vector<Eigen::Vector3f> applied_gain_;
   bool relight_ = false;
   double gamma_ = 2.2;
