@@ -351,6 +351,30 @@ int main(int argc, char** argv) {
     glGetQueryObjectui64v(queries[0], GL_QUERY_RESULT, &invocations);
     glGetQueryObjectui64v(queries[1], GL_QUERY_RESULT, &passed);
     glDeleteQueries(2, queries);
+    // The occlusion cut (AtlasRenderer::set_draw_occlusion_cut) off and on, alternated: its CPU work against what
+    // the rasterizer saves, and the image either way.
+    auto* atlas = const_cast<render::AtlasRenderer*>((*shown)->atlas());
+    Timing cut_timing[2];
+    if (atlas != nullptr) {
+      Image drawn[2];
+      for (int rep = 0; rep < 2; ++rep) {
+        for (const bool cut : {false, true}) {
+          atlas->set_draw_occlusion_cut(cut);
+          const Timing c = TimeFrames(frames, [&] { bad |= !(*shown)->Render(0.0, display, target).ok(); });
+          if (rep == 0 || c.p50 < cut_timing[cut].p50) cut_timing[cut] = c;
+          if (rep == 0) drawn[cut] = *target.ReadColour();
+        }
+      }
+      cv::Mat difference;
+      cv::absdiff(drawn[0].mat(), drawn[1].mat(), difference);
+      double largest = 0.0;
+      cv::minMaxLoc(difference.reshape(1), nullptr, &largest);
+      std::printf(
+          "occlusion cut off %.2f ms p50 (submit %.2f), on %.2f ms p50 (submit %.2f), best of two alternated; "
+          "%d parts left out, %d cut (%.2f m^2 removed); the images differ by at most %.0f\n",
+          cut_timing[0].p50, cut_timing[0].submit_p50, cut_timing[1].p50, cut_timing[1].submit_p50,
+          atlas->stats().occluded_parts, atlas->stats().cut_parts, atlas->stats().cut_area, largest);
+    }
     const Timing q = TimeFrames(frames, [&] { bad |= !renderer.DrawImage(target).ok(); });
     // The arm commanded away from its reference pose: its parts are drawn relit.
     bad |= !(*shown)->AddCommandedJoints(1.0, workcell->InitialState().robot_q.array() + 0.08).ok();

@@ -8,6 +8,7 @@
 #include <iterator>
 #include <limits>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <string>
 
 #include "presight/image/colour.h"
@@ -23,6 +24,18 @@ constexpr int kRedirectRadius = 3;
 // any channel, relative) from the gain they show: less changes an 8-bit value by at most one level in
 // the upper half of the range, and the estimate itself moves by about that much from one image to the next.
 constexpr float kFillGainTolerance = 0.01f;
+
+// The occlusion cut (set_draw_occlusion_cut): occluders are planar faces of at least kMinOccluderArea [m^2] whose
+// image covers at least kMinOccluderImageFraction of the target; the hidden region lies kOcclusionMarginPx inside
+// the face's image and kOcclusionDepthMargin [m] behind its plane.
+constexpr double kMinOccluderArea = 0.04;
+constexpr double kMinOccluderImageFraction = 0.02;
+// A part is cut when its bounds' image covers at least this fraction of the target (the cut of a small part
+// costs more on the CPU than the rasterizer saves).
+constexpr double kMinReceiverImageFraction = 0.01;
+constexpr double kOcclusionMarginPx = 2.0;
+constexpr double kOcclusionDepthMargin = 1e-3;
+static_assert(sizeof(CutVertex) == 8 * sizeof(float), "CutVertex is the interleaved vertex layout");
 
 // The irradiance model of photometry/irradiance_model.h, for the vertex shaders that relight moved
 // parts: Relight(a_position, a_normal, from, to) is (H(to) / H(from))^(1/gamma), clamped to [1/4, 4],
@@ -459,6 +472,26 @@ bool SamePose(const Rigid3& a, const Rigid3& b) {
   return (a.translation() - b.translation()).norm() <= 1e-9 && a.rotation().angularDistance(b.rotation()) <= 1e-9;
 }
 
+// [px^2] The area of the bounding rectangle of the corners' images, clipped to the image; the whole image when a
+// corner lies behind the camera.
+double BoundsImageArea(const std::array<Eigen::Vector3d, 8>& corners, const RenderCamera& camera) {
+  const Rigid3 camera_from_world = camera.world_from_camera.Inverse();
+  const CameraModel& m = camera.model;
+  Eigen::AlignedBox2d image;
+  for (const Eigen::Vector3d& corner : corners) {
+    const Eigen::Vector3d q = camera_from_world * corner;
+    if (!(q.z() > camera.near_plane)) return static_cast<double>(m.width) * m.height;
+    image.extend(Eigen::Vector2d(m.fx * q.x() / q.z() + m.cx, m.fy * q.y() / q.z() + m.cy));
+  }
+  const Eigen::AlignedBox2d clipped = image.intersection(
+      Eigen::AlignedBox2d(Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(m.width - 0.5, m.height - 0.5)));
+  return clipped.isEmpty() ? 0.0 : clipped.volume();
+}
+
+bool Contains(const std::vector<int>& ids, int id) {
+  return std::find(ids.begin(), ids.end(), id) != ids.end();
+}
+
 void StoreMatrix(const Eigen::Matrix4d& m, float* out) {
   const Eigen::Matrix4f f = m.cast<float>();
   std::copy(f.data(), f.data() + 16, out);
@@ -570,7 +603,8 @@ AtlasRenderer::~AtlasRenderer() {
   glDeleteRenderbuffers(1, &visibility_depth_);
   glDeleteVertexArrays(1, &empty_vertex_array_);
   glDeleteVertexArrays(1, &batch_vertex_array_);
-  const unsigned buffers[] = {batch_vertex_buffer_, batch_index_buffer_};
+  glDeleteVertexArrays(1, &cut_vertex_array_);
+  const unsigned buffers[] = {batch_vertex_buffer_, batch_index_buffer_, cut_vertex_buffer_};
   glDeleteBuffers(static_cast<GLsizei>(std::size(buffers)), buffers);
 }
 
@@ -587,6 +621,14 @@ Status AtlasRenderer::BuildBatch(const model::SceneSnapshot& reference) {
     mesh.Append(*layout->mesh, part.world_from_part);
     const auto base = static_cast<unsigned>(vertices.size() / 8);
     batch_parts_[part.part_id] = {static_cast<int>(indices.size()), 3 * mesh.triangle_count(), part.world_from_part};
+    BatchGeometry& geometry = batch_geometry_[part.part_id];
+    for (const Eigen::Vector3i& t : mesh.triangles) {
+      for (int k = 0; k < 3; ++k)
+        geometry.triangles.push_back({mesh.positions[t[k]], mesh.normals[t[k]], mesh.uvs[t[k]]});
+    }
+    const Eigen::AlignedBox3d bounds = mesh.Bounds();
+    for (int c = 0; c < 8; ++c) geometry.corners[c] = bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
+    if (closed_parts_.count(part.part_id) != 0) geometry.faces = FindPlanarFaces(mesh, kMinOccluderArea);
     AppendInterleavedVertices(mesh, vertices);
     for (const Eigen::Vector3i& t : mesh.triangles) {
       for (int k = 0; k < 3; ++k) indices.push_back(base + static_cast<unsigned>(t[k]));
@@ -603,6 +645,8 @@ Status AtlasRenderer::BuildBatch(const model::SceneSnapshot& reference) {
   batch_vertex_buffer_ = buffer(vertices);
   batch_index_buffer_ = buffer(indices);
   batch_vertex_array_ = MakeInterleavedVertexArray(batch_vertex_buffer_, batch_index_buffer_);
+  glCreateBuffers(1, &cut_vertex_buffer_);
+  cut_vertex_array_ = MakeInterleavedVertexArray(cut_vertex_buffer_, 0);
   if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
     return Error(ErrorCode::kInternal, StringPrintf("atlas renderer: the batch's buffers (GL error 0x%x)", error));
   }
@@ -1310,6 +1354,62 @@ void AtlasRenderer::VisibleRuns(const photometry::AtlasPartLayout& layout, const
   }
 }
 
+void AtlasRenderer::CutOccluded(const model::SceneSnapshot& snapshot_now, const RenderCamera& camera,
+                                int target_pixels) {
+  // The occluder: of the faces of the closed parts the batch draws, the one with the largest hidden image. A face
+  // whose image cannot be large enough (at most its area times fx fy / z^2 at its nearest vertex) is not tried.
+  const Rigid3 camera_from_world = camera.world_from_camera.Inverse();
+  const Eigen::Vector3d centre = camera.world_from_camera.translation();
+  const double min_occluder_pixels = kMinOccluderImageFraction * target_pixels;
+  std::optional<HiddenRegion> region;
+  int occluder = 0;
+  for (const DrawItem& item : draw_items_) {
+    if (!item.batched) continue;
+    const int id = snapshot_now.parts[item.index].part_id;
+    for (const PlanarFace& face : batch_geometry_.at(id).faces) {
+      if (!(face.normal.dot(centre - face.outline[0]) > 0.0)) continue;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector3d& p : face.outline) nearest = std::min(nearest, (camera_from_world * p).z());
+      if (!(nearest > camera.near_plane) ||
+          face.area * camera.model.fx * camera.model.fy / (nearest * nearest) < min_occluder_pixels) {
+        continue;
+      }
+      std::optional<HiddenRegion> behind =
+          HiddenRegion::Behind(face.outline, face.normal, camera, kOcclusionMarginPx, kOcclusionDepthMargin);
+      if (behind && behind->image_area() >= min_occluder_pixels &&
+          (!region || behind->image_area() > region->image_area())) {
+        region = std::move(behind);
+        occluder = id;
+      }
+    }
+  }
+  if (!region) return;
+  for (const DrawItem& item : draw_items_) {
+    const int id = snapshot_now.parts[item.index].part_id;
+    if (!item.batched || id == occluder) continue;
+    const BatchGeometry& geometry = batch_geometry_.at(id);
+    if (region->ContainsAll(geometry.corners.data(), 8)) {
+      occluded_parts_.push_back(id);
+      continue;
+    }
+    // The batch's others (walls, floors: open meshes drawn without culling, after the closed ones) are cut where
+    // wholly behind the face's plane; the closed parts are drawn nearest first, and drawing one cut out of that
+    // order costs more than the cut saves.
+    if (item.cull || !region->BeyondFace(geometry.corners.data(), 8) || region->MissesAll(geometry.corners.data(), 8) ||
+        BoundsImageArea(geometry.corners, camera) < kMinReceiverImageFraction * target_pixels) {
+      continue;
+    }
+    const std::size_t start = cut_vertices_.size();
+    const CutResult cut = CutAway(geometry.triangles, *region, cut_vertices_, cut_scratch_);
+    if (!(cut.removed_area > 0.0)) {
+      cut_vertices_.resize(start);
+      continue;
+    }
+    cut_parts_.push_back(id);
+    cut_area_ += cut.removed_area;
+  }
+}
+
 Result<const GlProgram*> AtlasRenderer::DrawProgram(int variant) {
   GlProgram& program = draw_programs_[variant];
   if (program.id() != 0) return &program;
@@ -1395,6 +1495,11 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   // batched ones in two calls, closed meshes (back faces culled) and then the others (walls, floors: behind
   // them), each group nearest first: a call for each run of batched parts between two drawn alone cost llvmpipe
   // about 15 us of the main thread each.
+  occluded_parts_.clear();
+  cut_parts_.clear();
+  cut_vertices_.clear();
+  cut_area_ = 0.0;
+  if (batching && draw_occlusion_cut_) CutOccluded(snapshot_now, camera, target.width() * target.height());
   std::stable_sort(draw_items_.begin(), draw_items_.end(), [](const DrawItem& a, const DrawItem& b) {
     const auto rank = [](const DrawItem& item) { return !item.batched ? 0 : (item.cull ? 1 : 2); };
     return rank(a) < rank(b);
@@ -1422,18 +1527,41 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     return OkStatus();
   };
   float matrix[16];
+  // The cut parts (the batch's open meshes), in the world as the batch, before the rest of them.
+  bool cut_drawn = cut_vertices_.empty();
+  auto draw_cut = [&]() -> Status {
+    if (cut_drawn) return OkStatus();
+    cut_drawn = true;
+    PRESIGHT_TRY(use(base_variant));
+    StoreMatrix(clip_from_world, matrix);
+    glUniformMatrix4fv(program->Uniform("u_clip_from_part"), 1, GL_FALSE, matrix);
+    set_culling(false);
+    glNamedBufferData(cut_vertex_buffer_, static_cast<GLsizeiptr>(cut_vertices_.size() * sizeof(CutVertex)),
+                      cut_vertices_.data(), GL_STREAM_DRAW);
+    glBindVertexArray(cut_vertex_array_);
+    glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(cut_vertices_.size()));
+    charts_drawn_ += static_cast<int>(cut_vertices_.size() / 3);
+    ++draw_calls_;
+    return OkStatus();
+  };
   const std::vector<model::Material>* materials = snapshot_now.materials.get();
   for (std::size_t item = 0; item < draw_items_.size();) {
     const DrawItem& first = draw_items_[item];
+    if (first.batched && !first.cull) PRESIGHT_TRY(draw_cut());
     if (first.batched) {
       // A run of batched parts with the same face culling: one call.
       std::size_t end = item;
       batch_runs_.clear();
       for (; end < draw_items_.size() && draw_items_[end].batched && draw_items_[end].cull == first.cull; ++end) {
-        const BatchPart& part = batch_parts_.at(snapshot_now.parts[draw_items_[end].index].part_id);
+        const int id = snapshot_now.parts[draw_items_[end].index].part_id;
+        // Behind the occluder: left out, or drawn cut after the batch.
+        if (Contains(occluded_parts_, id) || Contains(cut_parts_, id)) continue;
+        const BatchPart& part = batch_parts_.at(id);
         batch_runs_.emplace_back(part.first_index / 3, part.index_count / 3);
         charts_drawn_ += part.index_count / 3;
       }
+      item = end;
+      if (batch_runs_.empty()) continue;
       PRESIGHT_TRY(use(base_variant));
       StoreMatrix(clip_from_world, matrix);
       glUniformMatrix4fv(program->Uniform("u_clip_from_part"), 1, GL_FALSE, matrix);
@@ -1441,7 +1569,6 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
       glBindVertexArray(batch_vertex_array_);
       MultiDraw(batch_runs_, 3);
       ++draw_calls_;
-      item = end;
       continue;
     }
     ++item;
@@ -1479,6 +1606,7 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
     ++draw_calls_;
   }
+  PRESIGHT_TRY(draw_cut());
   glBindVertexArray(0);
   ++frames_;
   return OkStatus();
@@ -1511,6 +1639,9 @@ AtlasStats AtlasRenderer::stats() const {
   s.charts = charts_;
   s.gain_resolves = gain_resolves_;
   s.occupancy = atlas_.occupancy;
+  s.occluded_parts = static_cast<int>(occluded_parts_.size());
+  s.cut_parts = static_cast<int>(cut_parts_.size());
+  s.cut_area = cut_area_;
   return s;
 }
 

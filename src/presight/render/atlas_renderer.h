@@ -60,6 +60,7 @@
 #include "presight/photometry/texture_atlas.h"
 #include "presight/render/gl_program.h"
 #include "presight/render/gpu_resource_cache.h"
+#include "presight/render/occluder_cut.h"
 #include "presight/render/render_camera.h"
 #include "presight/render/render_target.h"
 #include "presight/render/scene_renderer.h"
@@ -102,12 +103,17 @@ struct AtlasRelighting {
 struct AtlasStats {
   int width = 0;
   int height = 0;
-  int64_t bakes = 0;          // images baked
-  int64_t frames = 0;         // Draw calls that drew
-  int parts_baked = 0;        // parts in view in the last bake
-  int charts_baked = 0;       // charts (atlas triangles) drawn in the last bake
-  int charts_drawn = 0;       // atlas triangles sent to the rasterizer by the last Draw (after culling)
-  int draw_calls = 0;         // draw calls the last Draw made (a batch of parts counts once)
+  int64_t bakes = 0;     // images baked
+  int64_t frames = 0;    // Draw calls that drew
+  int parts_baked = 0;   // parts in view in the last bake
+  int charts_baked = 0;  // charts (atlas triangles) drawn in the last bake
+  int charts_drawn = 0;  // atlas triangles sent to the rasterizer by the last Draw (after culling)
+  int draw_calls = 0;    // draw calls the last Draw made (a batch of parts counts once)
+  // The last Draw's occlusion cut (set_draw_occlusion_cut): parts left out whole behind the occluder, parts cut,
+  // and the area [m^2] cut away from them.
+  int occluded_parts = 0;
+  int cut_parts = 0;
+  double cut_area = 0.0;
   int charts = 0;             // in the atlas
   int64_t gain_resolves = 0;  // parts resolved again because their fill gain moved
   double occupancy = 0.0;     // of the layout
@@ -202,6 +208,11 @@ class AtlasRenderer {
   // before it shades a pixel, and the batch's vertices need no matrix of their own). On by default; off draws
   // each part alone, for comparison: the image is the same.
   void set_draw_batching(bool on) { draw_batching_ = on; }
+  // A batched frame also removes, before the rasterizer, what the largest planar face of a closed batched part
+  // in view hides (render/occluder_cut.h: at least 2 % of the image, shrunk by 2 pixels; the floor under a
+  // table): batched parts wholly behind it are left out, those partly behind it are cut and drawn in one more
+  // call after the batch. On by default; off draws them whole, for comparison: the image is the same.
+  void set_draw_occlusion_cut(bool on) { draw_occlusion_cut_ = on; }
 
  private:
   AtlasRenderer() = default;
@@ -254,6 +265,7 @@ class AtlasRenderer {
   std::set<int> closed_parts_;  // parts whose mesh is closed (TriangleMesh::IsClosed): back faces culled
   bool draw_culling_ = true;
   bool draw_batching_ = true;
+  bool draw_occlusion_cut_ = true;
   // The batch: every atlas part's layout mesh in one vertex array, in the world at the part's pose in the
   // reference snapshot given to Create (where a part of the batch must be for Draw to draw it in the batch).
   struct BatchPart {
@@ -263,6 +275,24 @@ class AtlasRenderer {
   };
   Status BuildBatch(const model::SceneSnapshot& reference);
   std::map<int, BatchPart> batch_parts_;  // by part id
+  // For the occlusion cut, per batched part: its triangles in the world, the corners of their bounds, and (closed
+  // parts) its large planar faces in the world, the occluders.
+  struct BatchGeometry {
+    std::vector<CutVertex> triangles;
+    std::array<Eigen::Vector3d, 8> corners;
+    std::vector<PlanarFace> faces;
+  };
+  std::map<int, BatchGeometry> batch_geometry_;
+  // The occlusion cut of a Draw: the hidden region of the chosen face, and which batched parts it leaves out
+  // (whole) or cuts; the cut parts' triangles, drawn from cut_vertex_buffer_.
+  void CutOccluded(const model::SceneSnapshot& snapshot_now, const RenderCamera& camera, int target_pixels);
+  std::vector<int> occluded_parts_;
+  std::vector<int> cut_parts_;
+  std::vector<CutVertex> cut_vertices_;
+  CutScratch cut_scratch_;
+  double cut_area_ = 0.0;
+  unsigned cut_vertex_buffer_ = 0;
+  unsigned cut_vertex_array_ = 0;
   unsigned batch_vertex_array_ = 0;
   unsigned batch_vertex_buffer_ = 0;
   unsigned batch_index_buffer_ = 0;

@@ -768,6 +768,9 @@ TEST_F(AtlasRendererTest, ABatchedDrawShowsWhatDrawingEachPartAloneShows) {
     relighting.enabled = relit;
     auto atlas = AtlasRenderer::Create(Layout(held, 0.01), scene, {}, relighting);
     ASSERT_TRUE(atlas.ok()) << atlas.error().message();
+    // Bit for bit: without the occlusion cut, whose pieces interpolate texture coordinates from other vertices
+    // (TheOcclusionCutLeavesTheImageAsItIs).
+    (*atlas)->set_draw_occlusion_cut(false);
     const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
     // Half the view baked: the other half shows the model's colour times each part's fill gain.
     SourceImage source = Source(Photograph(scene, camera).first, camera);
@@ -797,6 +800,43 @@ TEST_F(AtlasRendererTest, ABatchedDrawShowsWhatDrawingEachPartAloneShows) {
       EXPECT_EQ(cv::countNonZero(batched_seen.mat() != target_->ReadSeenMask()->mat()), 0);
     }
   }
+}
+
+TEST_F(AtlasRendererTest, TheOcclusionCutLeavesTheImageAsItIs) {
+  // The box's front face hides part of the wall behind it: the batch draws the wall cut, and the image stays the
+  // same (to one level, where the wall's pieces interpolate its texture coordinates from other vertices).
+  const model::SceneSnapshot scene = Scene(true);
+  auto atlas = AtlasRenderer::Create(Layout(scene, 0.01), scene);
+  ASSERT_TRUE(atlas.ok()) << atlas.error().message();
+  const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+  SourceImage source = Source(Photograph(scene, camera).first, camera);
+  source.valid = Mask(kWidth, kHeight, false);
+  source.valid.mat().rowRange(0, 3 * kHeight / 4).setTo(1);  // the bottom quarter keeps the model's colour
+  ASSERT_TRUE((*atlas)->Bake(source, scene, {}).ok());
+  DrawOptions colour_only;
+  colour_only.write_depth = false;
+  colour_only.write_ids = false;
+  for (const RenderCamera& view : {camera, CameraAt({0.1, 0.15, -0.1}), CameraAt({-0.3, -0.2, 0.1})}) {
+    (*atlas)->set_draw_occlusion_cut(true);
+    ASSERT_TRUE((*atlas)->Draw(scene, view, colour_only, /*fill_untextured_with_model=*/true, *target_).ok());
+    EXPECT_EQ((*atlas)->stats().cut_parts, 1);
+    EXPECT_GT((*atlas)->stats().cut_area, 0.1);  // of the wall, behind the 0.3 m box
+    const Image cut = *target_->ReadColour();
+    const Mask cut_seen = *target_->ReadSeenMask();
+    (*atlas)->set_draw_occlusion_cut(false);
+    ASSERT_TRUE((*atlas)->Draw(scene, view, colour_only, /*fill_untextured_with_model=*/true, *target_).ok());
+    EXPECT_EQ((*atlas)->stats().cut_parts, 0);
+    EXPECT_LE(cv::norm(cut.mat(), target_->ReadColour()->mat(), cv::NORM_INF), 1.0);
+    EXPECT_EQ(cv::countNonZero(cut_seen.mat() != target_->ReadSeenMask()->mat()), 0);
+    EXPECT_GT(cut_seen.CountValid(), kWidth * kHeight / 4);
+  }
+  // A moved box is drawn alone, not in the batch, so it hides nothing from it.
+  model::SceneSnapshot moved = scene;
+  moved.parts[1].world_from_part =
+      Rigid3::Translation(Eigen::Vector3d(0.0, 0.05, 0.0)) * moved.parts[1].world_from_part;
+  (*atlas)->set_draw_occlusion_cut(true);
+  ASSERT_TRUE((*atlas)->Draw(moved, camera, colour_only, /*fill_untextured_with_model=*/true, *target_).ok());
+  EXPECT_EQ((*atlas)->stats().cut_parts, 0);
 }
 
 TEST_F(AtlasRendererTest, BadInputIsRefused) {
