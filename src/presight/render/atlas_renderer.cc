@@ -291,6 +291,33 @@ void main() {
 }
 )";
 
+// A part's fill gain applied again (ResolveParts): of the texels it owns, those that show the model's colour
+// (alpha 0) take it times the new gain, as the resolve would give them; seen and inferred texels are left as
+// they are, since the gain does not change them and the resolve and inference would give them what they hold.
+// The display atlas is both the target and read here, each fragment reading only its own texel after a texture
+// barrier; where two charts' rectangles overlap, a texel written twice gets the same value both times, which
+// leaves its alpha, the only thing read, as it was.
+constexpr const char* kRegainFragmentShader = R"(
+uniform sampler2D u_accumulation;
+uniform sampler2D u_model_fill;
+uniform usampler2D u_redirect;
+uniform usampler2D u_owner;
+uniform sampler2D u_gains;
+uniform sampler2D u_display;
+uniform uint u_only_owner;
+layout(location = 0) out vec4 o_colour;
+void main() {
+  ivec2 here = ivec2(gl_FragCoord.xy);
+  ivec2 at = ivec2(texelFetch(u_redirect, here, 0).xy);
+  uint owner = texelFetch(u_owner, at, 0).r;
+  if (owner != u_only_owner) discard;
+  if (texelFetch(u_accumulation, at, 0).a != 0.0) discard;  // seen (or outside the charts)
+  if (texelFetch(u_display, here, 0).a != 0.0) discard;     // inferred
+  vec3 gain = texelFetch(u_gains, ivec2(int(owner), 0), 0).rgb;
+  o_colour = vec4(clamp(texelFetch(u_model_fill, at, 0).rgb * gain, 0.0, 1.0), 0.0);
+}
+)";
+
 // Inference (AtlasBakeOptions::infer_radius), a pass after the resolve over the same texels (so that the
 // resolve stays three lookups, and radius 0 costs nothing): only chart texels no image saw go on past
 // the first two lookups. On llvmpipe its cost grows with the number of such texels in the baked charts'
@@ -682,6 +709,8 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
       r->resolve_program_, GlProgram::Build("atlas resolve", version, kFullScreenVertexShader, kResolveFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->resolve_rects_program_, GlProgram::Build("atlas resolve (charts)", version,
                                                                         kRectVertexShader, kResolveFragmentShader));
+  PRESIGHT_ASSIGN_OR_RETURN(r->regain_program_, GlProgram::Build("atlas fill gain (charts)", version, kRectVertexShader,
+                                                                 kRegainFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(
       r->infer_program_, GlProgram::Build("atlas inference", version, kFullScreenVertexShader, kInferFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->infer_rects_program_, GlProgram::Build("atlas inference (charts)", version,
@@ -693,7 +722,8 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   const GlProgram& bake = r->bake_program_;
   glProgramUniform1i(bake.id(), bake.Uniform("u_source_image"), 0);
   glProgramUniform1i(bake.id(), bake.Uniform("u_visibility"), 1);
-  for (const GlProgram* resolve : {&r->resolve_program_, &r->resolve_rects_program_}) {
+  glProgramUniform1i(r->regain_program_.id(), r->regain_program_.Uniform("u_display"), 5);
+  for (const GlProgram* resolve : {&r->resolve_program_, &r->resolve_rects_program_, &r->regain_program_}) {
     glProgramUniform1i(resolve->id(), resolve->Uniform("u_accumulation"), 0);
     glProgramUniform1i(resolve->id(), resolve->Uniform("u_model_fill"), 1);
     glProgramUniform1i(resolve->id(), resolve->Uniform("u_redirect"), 2);
@@ -917,11 +947,29 @@ std::vector<int> AtlasRenderer::TakeFillGainChanges() {
 }
 
 void AtlasRenderer::ResolveParts(const std::vector<int>& part_ids) {
+  // Where every chart an image saw was last inferred with the radius a resolve would use now (or no chart was
+  // seen), the texels that show the model's colour are all a gain changes; otherwise the part is resolved again.
+  const bool inference_current = !inferred_mixed_ && (!inferred_radius_ || *inferred_radius_ == pending_infer_radius_);
   for (int id : part_ids) {
     const photometry::AtlasPartLayout* layout = atlas_.Find(id);
     if (layout == nullptr) continue;
+    const bool seen = seen_parts_.count(id) != 0;
+    if (!seen || inference_current) {
+      BeginTextureSpace(display_framebuffer_, atlas_.width, atlas_.height);
+      BindResolveTextures();
+      glBindTextureUnit(5, display_);
+      glTextureBarrier();
+      glUseProgram(regain_program_.id());
+      glUniform1ui(regain_program_.Uniform("u_only_owner"), static_cast<GLuint>(Owner(id)));
+      const MeshBuffers& buffers = cache_.Mesh(resolve_rects_.at(id));
+      glBindVertexArray(buffers.vertex_array);
+      glDrawElements(GL_TRIANGLES, buffers.index_count, GL_UNSIGNED_INT, nullptr);
+      glBindVertexArray(0);
+      glBindTextureUnit(5, 0);
+      continue;
+    }
     // A part no bake reached has no seen texel to infer from.
-    ResolveRects({{id, {{0, layout->mesh->triangle_count()}}}}, seen_parts_.count(id) != 0 ? pending_infer_radius_ : 0,
+    ResolveRects({{id, {{0, layout->mesh->triangle_count()}}}}, seen ? pending_infer_radius_ : 0,
                  /*own_texels_only=*/true);
   }
 }
@@ -1002,6 +1050,8 @@ void AtlasRenderer::ClearAccumulation() {
 void AtlasRenderer::ForgetAll() {
   FinishBake();
   seen_parts_.clear();
+  inferred_radius_.reset();
+  inferred_mixed_ = false;
   ClearAccumulation();
   (void)Resolve(0);  // nothing is seen, so nothing can be inferred
 }
@@ -1248,10 +1298,13 @@ Status AtlasRenderer::BeginBake(const SourceImage& source, const model::SceneSna
   pending_run_ = 0;
   pending_offset_ = 0;
   pending_infer_radius_ = options.infer_radius;
+  if (inferred_radius_ && *inferred_radius_ != options.infer_radius) inferred_mixed_ = true;
+  inferred_radius_ = options.infer_radius;
   if (!options.cull_charts) {
     Accumulate(std::numeric_limits<int64_t>::max());
     pending_part_ = baked_runs_.size();
     regain_next_ = regain_parts_.size();  // the whole atlas is resolved
+    inferred_mixed_ = false;
     return Resolve(options.infer_radius);
   }
   // The accumulation, then the texels the drawn charts can change, by ContinueBake.

@@ -50,6 +50,7 @@
 #include <array>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <utility>
 #include <vector>
@@ -326,6 +327,11 @@ class AtlasRenderer {
   GlProgram resolve_rects_program_;  // the resolve over each chart's rectangle
   GlProgram infer_program_;          // inference after the resolve (AtlasBakeOptions::infer_radius)
   GlProgram infer_rects_program_;
+  GlProgram regain_program_;  // a fill gain applied again to the texels that show the model's colour
+  // The inference radius every chart an image saw was last inferred with (none: no bake since ForgetAll), unless
+  // bakes used different radii since (mixed): a part's gain is applied again without resolving it only then.
+  std::optional<int> inferred_radius_;
+  bool inferred_mixed_ = false;
   // Per part: two triangles per atlas triangle covering the texels whose display value it can change.
   std::map<int, std::shared_ptr<const model::TriangleMesh>> resolve_rects_;
   std::vector<std::pair<int, int>> runs_;                                     // (first triangle, count)
