@@ -269,6 +269,12 @@ void main() {
 )";
 // A texel no image saw holds the model's colour times its part's fill gain (the owner of the chart texel
 // it takes its colour from: a chart's resolve rectangle reaches into its neighbours' texels).
+// With REGAIN, a part's fill gain applied again (ResolveParts): of the texels it owns, only those that show the
+// model's colour (alpha 0) are written, as the resolve would write them; seen and inferred texels are left as
+// they are, since the gain does not change them and the resolve and inference would give them what they hold.
+// The display atlas is then both the target and read, each fragment reading only its own texel after a texture
+// barrier; where two charts' rectangles overlap, a texel written twice gets the same value both times, which
+// leaves its alpha, the only thing read, as it was.
 constexpr const char* kResolveFragmentShader = R"(
 uniform sampler2D u_accumulation;  // alpha: sum of weights, -1 outside the charts
 uniform sampler2D u_model_fill;
@@ -276,45 +282,25 @@ uniform usampler2D u_redirect;
 uniform usampler2D u_owner;  // the part's index in the atlas + 1, 0 outside the charts
 uniform sampler2D u_gains;   // the fill gain applied to each owner's unseen texels (1 for owner 0)
 uniform uint u_only_owner;   // not 0: only the texels that take their colour from this owner's are written
+#if REGAIN
+uniform sampler2D u_display;
+#endif
 layout(location = 0) out vec4 o_colour;
 void main() {
   ivec2 at = ivec2(texelFetch(u_redirect, ivec2(gl_FragCoord.xy), 0).xy);
   uint owner = texelFetch(u_owner, at, 0).r;
   if (u_only_owner != 0u && owner != u_only_owner) discard;
   vec4 sum = texelFetch(u_accumulation, at, 0);
+#if REGAIN
+  // Seen (or outside the charts), or inferred.
+  if (sum.a != 0.0 || texelFetch(u_display, ivec2(gl_FragCoord.xy), 0).a != 0.0) discard;
+#endif
   if (sum.a > 0.0) {
     o_colour = vec4(clamp(sum.rgb / sum.a, 0.0, 1.0), 1.0);
   } else {
     vec3 gain = texelFetch(u_gains, ivec2(int(owner), 0), 0).rgb;
     o_colour = vec4(clamp(texelFetch(u_model_fill, at, 0).rgb * gain, 0.0, 1.0), 0.0);
   }
-}
-)";
-
-// A part's fill gain applied again (ResolveParts): of the texels it owns, those that show the model's colour
-// (alpha 0) take it times the new gain, as the resolve would give them; seen and inferred texels are left as
-// they are, since the gain does not change them and the resolve and inference would give them what they hold.
-// The display atlas is both the target and read here, each fragment reading only its own texel after a texture
-// barrier; where two charts' rectangles overlap, a texel written twice gets the same value both times, which
-// leaves its alpha, the only thing read, as it was.
-constexpr const char* kRegainFragmentShader = R"(
-uniform sampler2D u_accumulation;
-uniform sampler2D u_model_fill;
-uniform usampler2D u_redirect;
-uniform usampler2D u_owner;
-uniform sampler2D u_gains;
-uniform sampler2D u_display;
-uniform uint u_only_owner;
-layout(location = 0) out vec4 o_colour;
-void main() {
-  ivec2 here = ivec2(gl_FragCoord.xy);
-  ivec2 at = ivec2(texelFetch(u_redirect, here, 0).xy);
-  uint owner = texelFetch(u_owner, at, 0).r;
-  if (owner != u_only_owner) discard;
-  if (texelFetch(u_accumulation, at, 0).a != 0.0) discard;  // seen (or outside the charts)
-  if (texelFetch(u_display, here, 0).a != 0.0) discard;     // inferred
-  vec3 gain = texelFetch(u_gains, ivec2(int(owner), 0), 0).rgb;
-  o_colour = vec4(clamp(texelFetch(u_model_fill, at, 0).rgb * gain, 0.0, 1.0), 0.0);
 }
 )";
 
@@ -508,7 +494,7 @@ double BoundsImageArea(const std::array<Eigen::Vector3d, 8>& corners, const Rend
   for (const Eigen::Vector3d& corner : corners) {
     const Eigen::Vector3d q = camera_from_world * corner;
     if (!(q.z() > camera.near_plane)) return static_cast<double>(m.width) * m.height;
-    image.extend(Eigen::Vector2d(m.fx * q.x() / q.z() + m.cx, m.fy * q.y() / q.z() + m.cy));
+    image.extend(m.NormalizedToPixel(q.head<2>() / q.z()));
   }
   const Eigen::AlignedBox2d clipped = image.intersection(
       Eigen::AlignedBox2d(Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(m.width - 0.5, m.height - 0.5)));
@@ -649,16 +635,15 @@ Status AtlasRenderer::BuildBatch(const model::SceneSnapshot& reference) {
     const auto base = static_cast<unsigned>(vertices.size() / 8);
     batch_parts_[part.part_id] = {static_cast<int>(indices.size()), 3 * mesh.triangle_count(), part.world_from_part};
     BatchGeometry& geometry = batch_geometry_[part.part_id];
-    for (const Eigen::Vector3i& t : mesh.triangles) {
-      for (int k = 0; k < 3; ++k)
-        geometry.triangles.push_back({mesh.positions[t[k]], mesh.normals[t[k]], mesh.uvs[t[k]]});
-    }
     const Eigen::AlignedBox3d bounds = mesh.Bounds();
     for (int c = 0; c < 8; ++c) geometry.corners[c] = bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
     if (closed_parts_.count(part.part_id) != 0) geometry.faces = FindPlanarFaces(mesh, kMinOccluderArea);
     AppendInterleavedVertices(mesh, vertices);
     for (const Eigen::Vector3i& t : mesh.triangles) {
-      for (int k = 0; k < 3; ++k) indices.push_back(base + static_cast<unsigned>(t[k]));
+      for (int k = 0; k < 3; ++k) {
+        indices.push_back(base + static_cast<unsigned>(t[k]));
+        geometry.triangles.push_back({mesh.positions[t[k]], mesh.normals[t[k]], mesh.uvs[t[k]]});
+      }
     }
   }
   if (batch_parts_.empty()) return OkStatus();
@@ -705,12 +690,14 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
                             GlProgram::Build("atlas bake", version, bake_vertex.c_str(), kBakeFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->clear_program_,
                             GlProgram::Build("atlas clear", version, kClearVertexShader, kClearFragmentShader));
-  PRESIGHT_ASSIGN_OR_RETURN(
-      r->resolve_program_, GlProgram::Build("atlas resolve", version, kFullScreenVertexShader, kResolveFragmentShader));
-  PRESIGHT_ASSIGN_OR_RETURN(r->resolve_rects_program_, GlProgram::Build("atlas resolve (charts)", version,
+  const std::string resolve_prelude = version + "#define REGAIN 0\n";
+  PRESIGHT_ASSIGN_OR_RETURN(r->resolve_program_, GlProgram::Build("atlas resolve", resolve_prelude,
+                                                                  kFullScreenVertexShader, kResolveFragmentShader));
+  PRESIGHT_ASSIGN_OR_RETURN(r->resolve_rects_program_, GlProgram::Build("atlas resolve (charts)", resolve_prelude,
                                                                         kRectVertexShader, kResolveFragmentShader));
-  PRESIGHT_ASSIGN_OR_RETURN(r->regain_program_, GlProgram::Build("atlas fill gain (charts)", version, kRectVertexShader,
-                                                                 kRegainFragmentShader));
+  PRESIGHT_ASSIGN_OR_RETURN(r->regain_program_,
+                            GlProgram::Build("atlas fill gain (charts)", version + "#define REGAIN 1\n",
+                                             kRectVertexShader, kResolveFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(
       r->infer_program_, GlProgram::Build("atlas inference", version, kFullScreenVertexShader, kInferFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->infer_rects_program_, GlProgram::Build("atlas inference (charts)", version,
@@ -1607,7 +1594,7 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
       batch_runs_.clear();
       for (; end < draw_items_.size() && draw_items_[end].batched && draw_items_[end].cull == first.cull; ++end) {
         const int id = snapshot_now.parts[draw_items_[end].index].part_id;
-        // Behind the occluder: left out, or drawn cut after the batch.
+        // Behind the occluder: left out, or drawn cut (draw_cut) before the batch's open meshes.
         if (Contains(occluded_parts_, id) || Contains(cut_parts_, id)) continue;
         const BatchPart& part = batch_parts_.at(id);
         batch_runs_.emplace_back(part.first_index / 3, part.index_count / 3);

@@ -211,8 +211,9 @@ class AtlasRenderer {
   void set_draw_batching(bool on) { draw_batching_ = on; }
   // A batched frame also removes, before the rasterizer, what the largest planar face of a closed batched part
   // in view hides (render/occluder_cut.h: at least 2 % of the image, shrunk by 2 pixels; the floor under a
-  // table): batched parts wholly behind it are left out, those partly behind it are cut and drawn in one more
-  // call after the batch. On by default; off draws them whole, for comparison: the image is the same.
+  // table): batched parts wholly behind it are left out, and the batch's open meshes wholly behind its plane
+  // and partly behind it are cut and drawn in one more call, before the batch's other open meshes. On by
+  // default; off draws them whole, for comparison: the image is the same (to one level).
   void set_draw_occlusion_cut(bool on) { draw_occlusion_cut_ = on; }
 
  private:
@@ -327,7 +328,7 @@ class AtlasRenderer {
   GlProgram resolve_rects_program_;  // the resolve over each chart's rectangle
   GlProgram infer_program_;          // inference after the resolve (AtlasBakeOptions::infer_radius)
   GlProgram infer_rects_program_;
-  GlProgram regain_program_;  // a fill gain applied again to the texels that show the model's colour
+  GlProgram regain_program_;  // the resolve with REGAIN: a fill gain applied again to model-coloured texels
   // The inference radius every chart an image saw was last inferred with (none: no bake since ForgetAll), unless
   // bakes used different radii since (mixed): a part's gain is applied again without resolving it only then.
   std::optional<int> inferred_radius_;

@@ -176,7 +176,7 @@ std::optional<HiddenRegion> HiddenRegion::Behind(const std::vector<Eigen::Vector
   for (const Eigen::Vector3d& p : outline) {
     const Eigen::Vector3d q = camera_from_world * p;
     if (!(q.z() > camera.near_plane) || !(q.z() < camera.far_plane)) return std::nullopt;
-    image.emplace_back(model.fx * q.x() / q.z() + model.cx, model.fy * q.y() / q.z() + model.cy);
+    image.push_back(model.NormalizedToPixel(q.head<2>() / q.z()));
   }
   const std::vector<int> hull = ConvexHull(image);
   if (hull.size() < 3) return std::nullopt;
