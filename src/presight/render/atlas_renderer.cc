@@ -43,8 +43,7 @@ static_assert(sizeof(CutVertex) == 8 * sizeof(float), "CutVertex is the interlea
 constexpr const char* kRelightGlsl = R"(
 #define MAX_LAMPS 8
 uniform int u_relight;
-uniform int u_lamp_count;
-uniform vec4 u_lamp_position[MAX_LAMPS];  // world, w: kind (0 point, 1 spot, 2 area)
+uniform vec4 u_lamp_position[MAX_LAMPS];  // world
 uniform vec4 u_lamp_axis[MAX_LAMPS];      // world emission axis, w: spot inner half angle
 uniform vec4 u_lamp_power[MAX_LAMPS];     // W/sr, w: spot outer half angle
 uniform vec3 u_ambient;
@@ -52,33 +51,38 @@ uniform float u_irradiance_floor;
 uniform float u_inverse_gamma;
 uniform mat4 u_world_from_part;       // where the part is (t_r in the bake, t_p in the draw)
 uniform mat4 u_world_from_reference;  // the part at its reference pose
+// Lamp l's term; its kind (0 point, 1 spot, 2 area) is a constant of the program (LAMP_TERMS, written from the
+// model's lamps), so that only its own branch is compiled: llvmpipe runs both sides of a branch on a uniform.
+vec3 LampTerm(int l, int kind, vec3 x, vec3 n) {
+  vec3 d = u_lamp_position[l].xyz - x;
+  float r2 = max(dot(d, d), 1e-4);
+  vec3 to_lamp = d * inversesqrt(r2);
+  float cos_lamp = -dot(u_lamp_axis[l].xyz, to_lamp);
+  float f = 1.0;
+  if (kind == 2) {
+    f = max(cos_lamp, 0.0);
+  } else if (kind == 1) {
+    float angle = acos(clamp(cos_lamp, -1.0, 1.0));
+    float inner = u_lamp_axis[l].w, outer = u_lamp_power[l].w;
+    float t = outer > inner ? clamp((outer - angle) / (outer - inner), 0.0, 1.0) : (angle < outer ? 1.0 : 0.0);
+    f = t * t * (3.0 - 2.0 * t);
+  }
+  return u_lamp_power[l].rgb * (f * max(dot(n, to_lamp), 0.0) / r2);
+}
 vec3 Irradiance(vec3 x, vec3 n) {
   vec3 h = u_ambient;
-  for (int l = 0; l < u_lamp_count; ++l) {
-    vec3 d = u_lamp_position[l].xyz - x;
-    float r2 = max(dot(d, d), 1e-4);
-    vec3 to_lamp = d * inversesqrt(r2);
-    float cos_lamp = -dot(u_lamp_axis[l].xyz, to_lamp);
-    float kind = u_lamp_position[l].w;
-    float f = 1.0;
-    if (kind > 1.5) {
-      f = max(cos_lamp, 0.0);
-    } else if (kind > 0.5) {
-      float angle = acos(clamp(cos_lamp, -1.0, 1.0));
-      float inner = u_lamp_axis[l].w, outer = u_lamp_power[l].w;
-      float t = outer > inner ? clamp((outer - angle) / (outer - inner), 0.0, 1.0) : (angle < outer ? 1.0 : 0.0);
-      f = t * t * (3.0 - 2.0 * t);
-    }
-    h += u_lamp_power[l].rgb * (f * max(dot(n, to_lamp), 0.0) / r2);
-  }
+  LAMP_TERMS
   return max(h, vec3(u_irradiance_floor));
+}
+// (H now / h_from)^(1/gamma) for a vertex at world point x with world normal n, h_from its H where it was.
+vec3 RelightFrom(vec3 h_from, vec3 x, vec3 n) {
+  return pow(clamp(Irradiance(x, n) / h_from, vec3(0.25), vec3(4.0)), vec3(u_inverse_gamma));
 }
 // (H at the part's `to` pose / H at its `from` pose)^(1/gamma) for this vertex.
 vec3 Relight(vec3 position, vec3 normal, mat4 from, mat4 to) {
   if (u_relight == 0) return vec3(1.0);
   vec3 h_from = Irradiance((from * vec4(position, 1.0)).xyz, normalize(mat3(from) * normal));
-  vec3 h_to = Irradiance((to * vec4(position, 1.0)).xyz, normalize(mat3(to) * normal));
-  return pow(clamp(h_to / h_from, vec3(0.25), vec3(4.0)), vec3(u_inverse_gamma));
+  return RelightFrom(h_from, (to * vec4(position, 1.0)).xyz, normalize(mat3(to) * normal));
 }
 )";
 
@@ -421,10 +425,25 @@ out float v_z;
 #if RELIGHT
 out vec3 v_relight;
 #endif
+#if MOVING
+layout(location = 3) in float a_slot;
+layout(location = 4) in vec3 a_reference_irradiance;
+layout(std140, binding = 0) uniform MovingParts {
+  mat4 u_world_from_slot[MOVING_SLOTS];
+};
+#endif
 void main() {
 #if !CONSTANT
   v_uv = a_uv;
 #endif
+#if MOVING
+  mat4 world_from_part = u_world_from_slot[int(a_slot)];
+  vec4 world = world_from_part * vec4(a_position, 1.0);
+#if RELIGHT
+  v_relight = RelightFrom(a_reference_irradiance, world.xyz, normalize(mat3(world_from_part) * a_normal));
+#endif
+  gl_Position = u_clip_from_part * world;
+#else
 #if RELIGHT
   v_relight = Relight(a_position, a_normal, u_world_from_reference, u_world_from_part);
 #endif
@@ -432,6 +451,7 @@ void main() {
   v_z = dot(u_camera_z_from_part.xyz, a_position) + u_camera_z_from_part.w;
 #endif
   gl_Position = u_clip_from_part * vec4(a_position, 1.0);
+#endif
 }
 )";
 constexpr const char* kDrawFragmentShader = R"(
@@ -617,13 +637,20 @@ AtlasRenderer::~AtlasRenderer() {
   glDeleteVertexArrays(1, &empty_vertex_array_);
   glDeleteVertexArrays(1, &batch_vertex_array_);
   glDeleteVertexArrays(1, &cut_vertex_array_);
-  const unsigned buffers[] = {batch_vertex_buffer_, batch_index_buffer_, cut_vertex_buffer_};
+  glDeleteVertexArrays(1, &moving_vertex_array_);
+  const unsigned buffers[] = {batch_vertex_buffer_, batch_index_buffer_, cut_vertex_buffer_, moving_vertex_buffer_,
+                              moving_uniform_buffer_};
   glDeleteBuffers(static_cast<GLsizei>(std::size(buffers)), buffers);
 }
 
 Status AtlasRenderer::BuildBatch(const model::SceneSnapshot& reference) {
   std::vector<float> vertices;
+  std::vector<float> moving_vertices;  // 12 floats each: the cache's 8, the slot, H at the reference pose
   std::vector<unsigned> indices;
+  GLint block_size = 0;
+  glGetIntegerv(GL_MAX_UNIFORM_BLOCK_SIZE, &block_size);
+  const int max_slots = std::max(0, block_size) / static_cast<int>(16 * sizeof(float));
+  const float irradiance_floor = IrradianceFloor();
   for (const model::PosedPart& part : reference.parts) {
     const photometry::AtlasPartLayout* layout = atlas_.Find(part.part_id);
     if (layout == nullptr || source_mesh_of_part_.count(part.part_id) == 0 || batch_parts_.count(part.part_id) != 0) {
@@ -639,6 +666,19 @@ Status AtlasRenderer::BuildBatch(const model::SceneSnapshot& reference) {
     for (int c = 0; c < 8; ++c) geometry.corners[c] = bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
     if (closed_parts_.count(part.part_id) != 0) geometry.faces = FindPlanarFaces(mesh, kMinOccluderArea);
     AppendInterleavedVertices(mesh, vertices);
+    if (moving_slots_ < max_slots) {
+      BatchPart& batched = batch_parts_[part.part_id];
+      batched.slot = moving_slots_++;
+      const auto first = static_cast<std::ptrdiff_t>(moving_vertices.size());
+      AppendInterleavedVertices(*layout->mesh, moving_vertices, {static_cast<float>(batched.slot), 1.0f, 1.0f, 1.0f});
+      PRESIGHT_CHECK(moving_vertices.size() - first == 12 * mesh.positions.size());
+      for (std::size_t v = 0; relight_ && v < mesh.positions.size(); ++v) {
+        const Eigen::Vector3f h =
+            irradiance_.Irradiance(mesh.positions[v].cast<double>(), mesh.normals[v].cast<double>().normalized())
+                .cwiseMax(irradiance_floor);
+        for (int c = 0; c < 3; ++c) moving_vertices[first + 12 * v + 9 + c] = h[c];
+      }
+    }
     for (const Eigen::Vector3i& t : mesh.triangles) {
       for (int k = 0; k < 3; ++k) {
         indices.push_back(base + static_cast<unsigned>(t[k]));
@@ -659,6 +699,18 @@ Status AtlasRenderer::BuildBatch(const model::SceneSnapshot& reference) {
   batch_vertex_array_ = MakeInterleavedVertexArray(batch_vertex_buffer_, batch_index_buffer_);
   glCreateBuffers(1, &cut_vertex_buffer_);
   cut_vertex_array_ = MakeInterleavedVertexArray(cut_vertex_buffer_, 0);
+  if (moving_slots_ > 0) {
+    moving_vertex_buffer_ = buffer(moving_vertices);
+    moving_vertex_array_ = MakeInterleavedVertexArray(moving_vertex_buffer_, batch_index_buffer_, 4);
+    for (const auto& [attribute, size, offset] : {std::tuple{3u, 1, 8}, std::tuple{4u, 3, 9}}) {
+      glEnableVertexArrayAttrib(moving_vertex_array_, attribute);
+      glVertexArrayAttribFormat(moving_vertex_array_, attribute, size, GL_FLOAT, GL_FALSE,
+                                static_cast<GLuint>(offset * sizeof(float)));
+      glVertexArrayAttribBinding(moving_vertex_array_, attribute, 0);
+    }
+    moving_matrices_.assign(16 * static_cast<std::size_t>(moving_slots_), 0.0f);
+    glCreateBuffers(1, &moving_uniform_buffer_);
+  }
   if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
     return Error(ErrorCode::kInternal, StringPrintf("atlas renderer: the batch's buffers (GL error 0x%x)", error));
   }
@@ -684,10 +736,16 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
   }
   std::unique_ptr<AtlasRenderer> r(new AtlasRenderer());
   r->atlas_ = std::move(atlas);
+  if (relighting.enabled) {
+    r->irradiance_ = photometry::IrradianceModel::FromSnapshot(reference);
+    r->relight_ = !r->irradiance_.lamps().empty();
+    r->gamma_ = relighting.gamma;
+    for (const model::PosedPart& part : reference.parts) r->reference_pose_.emplace(part.part_id, part.world_from_part);
+  }
   const std::string version = "#version 450 core\n";
   const std::string bake_vertex = std::string(kRelightGlsl) + kBakeVertexShader;
-  PRESIGHT_ASSIGN_OR_RETURN(r->bake_program_,
-                            GlProgram::Build("atlas bake", version, bake_vertex.c_str(), kBakeFragmentShader));
+  PRESIGHT_ASSIGN_OR_RETURN(r->bake_program_, GlProgram::Build("atlas bake", version + r->LampTerms(),
+                                                               bake_vertex.c_str(), kBakeFragmentShader));
   PRESIGHT_ASSIGN_OR_RETURN(r->clear_program_,
                             GlProgram::Build("atlas clear", version, kClearVertexShader, kClearFragmentShader));
   const std::string resolve_prelude = version + "#define REGAIN 0\n";
@@ -725,12 +783,6 @@ Result<std::unique_ptr<AtlasRenderer>> AtlasRenderer::Create(photometry::Texture
     glProgramUniform1i(infer->id(), infer->Uniform("u_infer_stride"), stride);
   }
   glCreateVertexArrays(1, &r->empty_vertex_array_);
-  if (relighting.enabled) {
-    r->irradiance_ = photometry::IrradianceModel::FromSnapshot(reference);
-    r->relight_ = !r->irradiance_.lamps().empty();
-    r->gamma_ = relighting.gamma;
-    for (const model::PosedPart& part : reference.parts) r->reference_pose_.emplace(part.part_id, part.world_from_part);
-  }
   r->UploadLamps(r->bake_program_);
 
   const int width = r->atlas_.width;
@@ -973,6 +1025,21 @@ void AtlasRenderer::MultiDraw(const std::vector<std::pair<int, int>>& runs, int 
                       static_cast<GLsizei>(run_counts_.size()));
 }
 
+std::string AtlasRenderer::LampTerms() const {
+  std::string terms = "#define LAMP_TERMS";
+  const std::vector<photometry::ModelLamp>& lamps = irradiance_.lamps();
+  const int count = std::min(static_cast<int>(lamps.size()), photometry::IrradianceModel::kMaxLamps);
+  for (int l = 0; l < count; ++l) {
+    terms += StringPrintf(" h += LampTerm(%d, %d, x, n);", l, static_cast<int>(lamps[l].kind));
+  }
+  return terms + "\n";
+}
+
+float AtlasRenderer::IrradianceFloor() const {
+  // A floor under H keeps the ratio finite on surfaces that neither a lamp nor the room lights.
+  return std::max(1e-3f * irradiance_.ambient().maxCoeff(), 1e-6f);
+}
+
 void AtlasRenderer::UploadLamps(const GlProgram& program) const {
   const GLuint p = program.id();
   const std::vector<photometry::ModelLamp>& lamps = irradiance_.lamps();
@@ -985,20 +1052,16 @@ void AtlasRenderer::UploadLamps(const GlProgram& program) const {
       axis[4 * l + k] = lamp.axis[k];
       power[4 * l + k] = lamp.power[k];
     }
-    position[4 * l + 3] = static_cast<float>(static_cast<int>(lamp.kind));
     axis[4 * l + 3] = lamp.spot_inner;
     power[4 * l + 3] = lamp.spot_outer;
   }
   glProgramUniform1i(p, program.Uniform("u_relight"), 0);
-  glProgramUniform1i(p, program.Uniform("u_lamp_count"), count);
   glProgramUniform4fv(p, program.Uniform("u_lamp_position"), photometry::IrradianceModel::kMaxLamps, position.data());
   glProgramUniform4fv(p, program.Uniform("u_lamp_axis"), photometry::IrradianceModel::kMaxLamps, axis.data());
   glProgramUniform4fv(p, program.Uniform("u_lamp_power"), photometry::IrradianceModel::kMaxLamps, power.data());
   const Eigen::Vector3f& ambient = irradiance_.ambient();
   glProgramUniform3f(p, program.Uniform("u_ambient"), ambient.x(), ambient.y(), ambient.z());
-  // A floor under H keeps the ratio finite on surfaces that neither a lamp nor the room lights.
-  const float floor = std::max(1e-3f * ambient.maxCoeff(), 1e-6f);
-  glProgramUniform1f(p, program.Uniform("u_irradiance_floor"), floor);
+  glProgramUniform1f(p, program.Uniform("u_irradiance_floor"), IrradianceFloor());
   glProgramUniform1f(p, program.Uniform("u_inverse_gamma"), static_cast<float>(1.0 / gamma_));
 }
 
@@ -1457,12 +1520,16 @@ Result<const GlProgram*> AtlasRenderer::DrawProgram(int variant) {
   const bool surface = (variant & kDrawSurface) != 0;
   const bool relight = (variant & kDrawRelight) != 0;
   const bool constant = (variant & kDrawConstant) != 0;
-  const std::string prelude = StringPrintf(
-      "#version 450 core\n#define FILL_WITH_MODEL %d\n#define SURFACE %d\n#define RELIGHT %d\n#define CONSTANT %d\n",
-      fill, surface, relight, constant);
+  const bool moving = (variant & kDrawMoving) != 0;
+  const std::string prelude =
+      StringPrintf(
+          "#version 450 core\n#define FILL_WITH_MODEL %d\n#define SURFACE %d\n#define RELIGHT %d\n#define CONSTANT "
+          "%d\n#define MOVING %d\n#define MOVING_SLOTS %d\n",
+          fill, surface, relight, constant, moving, std::max(1, moving_slots_)) +
+      LampTerms();
   const std::string vertex = std::string(kRelightGlsl) + kDrawVertexShader;
-  const std::string name =
-      StringPrintf("atlas draw (fill %d, surface %d, relight %d, constant %d)", fill, surface, relight, constant);
+  const std::string name = StringPrintf("atlas draw (fill %d, surface %d, relight %d, constant %d, moving %d)", fill,
+                                        surface, relight, constant, moving);
   PRESIGHT_ASSIGN_OR_RETURN(program, GlProgram::Build(name, prelude, vertex.c_str(), kDrawFragmentShader));
   glProgramUniform1i(program.id(), program.Uniform("u_atlas"), 0);
   if (relight) UploadLamps(program);
@@ -1527,8 +1594,12 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     item.relit = in_atlas && Moved(part.part_id, part.world_from_part);
     item.camera_from_part = camera_from_part;
     item.cull = draw.cull_back_faces || (draw_culling_ && in_atlas && closed_parts_.count(part.part_id) != 0);
-    const auto batched = batching && in_atlas && !item.relit ? batch_parts_.find(part.part_id) : batch_parts_.end();
-    item.batched = batched != batch_parts_.end() && SamePose(batched->second.world_from_part, part.world_from_part);
+    const auto batched = batching && in_atlas ? batch_parts_.find(part.part_id) : batch_parts_.end();
+    if (batched != batch_parts_.end()) {
+      item.batched = !item.relit && SamePose(batched->second.world_from_part, part.world_from_part);
+      item.moving = !item.batched && batched->second.slot >= 0;
+      if (item.moving) StoreMatrix(part.world_from_part.ToMatrix(), &moving_matrices_[16 * batched->second.slot]);
+    }
     draw_items_.push_back(item);
   }
   // The parts drawn alone first (moved parts, relit: the arm, mostly in front of what it works on), then the
@@ -1541,9 +1612,18 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   cut_area_ = 0.0;
   if (batching && draw_occlusion_cut_) CutOccluded(snapshot_now, camera, target.width() * target.height());
   std::stable_sort(draw_items_.begin(), draw_items_.end(), [](const DrawItem& a, const DrawItem& b) {
-    const auto rank = [](const DrawItem& item) { return !item.batched ? 0 : (item.cull ? 1 : 2); };
+    const auto rank = [](const DrawItem& item) {
+      if (item.moving) return item.cull ? 0 : 1;
+      return !item.batched ? 2 : (item.cull ? 3 : 4);
+    };
     return rank(a) < rank(b);
   });
+  // The moving parts' matrices, before the clear (a clear recorded before a buffer is written runs as a pass of its
+  // own); new storage each frame, so that the write does not wait for a frame that reads the old.
+  if (!draw_items_.empty() && draw_items_.front().moving) {
+    glNamedBufferData(moving_uniform_buffer_, static_cast<GLsizeiptr>(moving_matrices_.size() * sizeof(float)),
+                      moving_matrices_.data(), GL_STREAM_DRAW);
+  }
   target.BindAndClear(draw.clear_srgb, draw.write_depth, draw.write_ids);
   bool culling = draw.cull_back_faces;
   SetModelDrawState(culling);
@@ -1588,25 +1668,33 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
   for (std::size_t item = 0; item < draw_items_.size();) {
     const DrawItem& first = draw_items_[item];
     if (first.batched && !first.cull) PRESIGHT_TRY(draw_cut());
-    if (first.batched) {
-      // A run of batched parts with the same face culling: one call.
+    if (first.batched || first.moving) {
+      // A run of batched parts, or of moving ones, with the same face culling and relighting: one call.
       std::size_t end = item;
       batch_runs_.clear();
-      for (; end < draw_items_.size() && draw_items_[end].batched && draw_items_[end].cull == first.cull; ++end) {
+      for (; end < draw_items_.size() && draw_items_[end].batched == first.batched &&
+             draw_items_[end].moving == first.moving && draw_items_[end].cull == first.cull &&
+             draw_items_[end].relit == first.relit;
+           ++end) {
         const int id = snapshot_now.parts[draw_items_[end].index].part_id;
         // Behind the occluder: left out, or drawn cut (draw_cut) before the batch's open meshes.
-        if (Contains(occluded_parts_, id) || Contains(cut_parts_, id)) continue;
+        if (first.batched && (Contains(occluded_parts_, id) || Contains(cut_parts_, id))) continue;
         const BatchPart& part = batch_parts_.at(id);
         batch_runs_.emplace_back(part.first_index / 3, part.index_count / 3);
         charts_drawn_ += part.index_count / 3;
       }
       item = end;
       if (batch_runs_.empty()) continue;
-      PRESIGHT_TRY(use(base_variant));
+      PRESIGHT_TRY(use(first.moving ? base_variant | kDrawMoving | (first.relit ? kDrawRelight : 0) : base_variant));
       StoreMatrix(clip_from_world, matrix);
       glUniformMatrix4fv(program->Uniform("u_clip_from_part"), 1, GL_FALSE, matrix);
       set_culling(first.cull);
-      glBindVertexArray(batch_vertex_array_);
+      if (first.moving) {
+        glBindBufferBase(GL_UNIFORM_BUFFER, 0, moving_uniform_buffer_);
+        glBindVertexArray(moving_vertex_array_);
+      } else {
+        glBindVertexArray(batch_vertex_array_);
+      }
       MultiDraw(batch_runs_, 3);
       ++draw_calls_;
       continue;

@@ -204,10 +204,12 @@ class AtlasRenderer {
   void set_draw_culling(bool on) { draw_culling_ = on; }
   // A frame that writes colour alone draws the atlas parts at their reference poses (where the snapshot given to
   // Create has them: everything that has not moved) from one vertex array that holds them in the world, in two
-  // calls (closed meshes with back faces culled, then the others, each nearest first), after the parts drawn alone
-  // (moved, relit), instead of one call per part (llvmpipe spends about 15 us of the main thread on each call
-  // before it shades a pixel, and the batch's vertices need no matrix of their own). On by default; off draws
-  // each part alone, for comparison: the image is the same.
+  // calls (closed meshes with back faces culled, then the others, each nearest first), after the moved ones, which
+  // it draws (relit) from a second array of the same vertices in their parts' frames, each with its part's slot in a
+  // uniform block of poses and its H at the reference pose (computed once), in one call per face culling, instead
+  // of one call per part (llvmpipe spends 15-30 us of the main thread on each call before it shades a pixel, and
+  // the batch's vertices need no matrix of their own). On by default; off draws each part alone, for comparison:
+  // the image is the same (a moved part's relit colour to one level in a few values: float rounding).
   void set_draw_batching(bool on) { draw_batching_ = on; }
   // A batched frame also removes, before the rasterizer, what the largest planar face of a closed batched part
   // in view hides (render/occluder_cut.h: at least 2 % of the image, shrunk by 2 pixels; the floor under a
@@ -245,6 +247,10 @@ class AtlasRenderer {
   // Whether relighting is on and `part` has a reference pose other than world_from_part.
   bool Moved(int part_id, const Rigid3& world_from_part) const;
   void UploadLamps(const GlProgram& program) const;
+  // The relighting shaders' LAMP_TERMS: one term per lamp of irradiance_, of its kind.
+  std::string LampTerms() const;
+  // The least H the relighting divides by.
+  float IrradianceFloor() const;
   // The resolve's textures on units 0-4.
   void BindResolveTextures() const;
   // The parts whose fill gain moved by more than the tolerance from the one applied: their applied gains
@@ -274,6 +280,7 @@ class AtlasRenderer {
     int first_index = 0;
     int index_count = 0;
     Rigid3 world_from_part;
+    int slot = -1;  // its matrix in the moving batch's uniform block (-1: none, drawn alone when it moves)
   };
   Status BuildBatch(const model::SceneSnapshot& reference);
   std::map<int, BatchPart> batch_parts_;  // by part id
@@ -298,6 +305,15 @@ class AtlasRenderer {
   unsigned batch_vertex_array_ = 0;
   unsigned batch_vertex_buffer_ = 0;
   unsigned batch_index_buffer_ = 0;
+  // The moving batch: the batch's vertices in their parts' frames (the same order, so the batch's indices draw
+  // them), each with its part's slot and, for the relighting, its H at the reference pose, computed once; the parts
+  // away from their reference poses are drawn from it in one call, each with its world_from_part from the uniform
+  // block (moving_matrices_: 16 floats per slot, written each frame the slots are used).
+  unsigned moving_vertex_array_ = 0;
+  unsigned moving_vertex_buffer_ = 0;
+  unsigned moving_uniform_buffer_ = 0;
+  int moving_slots_ = 0;
+  std::vector<float> moving_matrices_;
   // A Draw's parts in the order drawn: snapshot index, its layout (null: the atlas does not hold it), whether
   // it is relit, its pose, whether it is drawn in the batch, face culling.
   struct DrawItem {
@@ -306,6 +322,7 @@ class AtlasRenderer {
     bool relit = false;
     Rigid3 camera_from_part;
     bool batched = false;
+    bool moving = false;  // drawn from the moving batch
     bool cull = false;
   };
   std::vector<DrawItem> draw_items_;
@@ -367,7 +384,8 @@ class AtlasRenderer {
   static constexpr int kDrawSurface = 2;   // depth, weight and ids besides the colour
   static constexpr int kDrawRelight = 4;   // a moved part, relit
   static constexpr int kDrawConstant = 8;  // a part the atlas does not hold, in its material's colour
-  static constexpr int kDrawVariants = 16;
+  static constexpr int kDrawMoving = 16;   // parts of the moving batch
+  static constexpr int kDrawVariants = 32;
   Result<const GlProgram*> DrawProgram(int variant);
   std::array<GlProgram, kDrawVariants> draw_programs_;
   unsigned accumulation_ = 0;  // RGBA16F

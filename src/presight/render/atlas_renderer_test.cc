@@ -429,6 +429,73 @@ TEST_F(AtlasRendererTest, TheSplineLookupKeepsMoreDetailThanBilinear) {
 // A part that moved since it was seen is drawn under the lighting of where it is now: turned away from
 // the lamp, the wall is darker by (H_now / H_then)^(1/gamma) of the irradiance model; a part at its
 // reference pose is drawn exactly as without relighting.
+// Around the image centre: the mean ratio of a's colour values to b's (where b's are not dark).
+double CentreRatio(const Image& a, const Image& b) {
+  double sum = 0.0;
+  int n = 0;
+  for (int y = kHeight / 2 - 4; y < kHeight / 2 + 4; ++y)
+    for (int x = kWidth / 2 - 4; x < kWidth / 2 + 4; ++x) {
+      const cv::Vec3b va = a.mat().at<cv::Vec3b>(y, x);
+      const cv::Vec3b vb = b.mat().at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c) {
+        if (vb[c] < 60) continue;
+        sum += static_cast<double>(va[c]) / vb[c];
+        ++n;
+      }
+    }
+  EXPECT_GT(n, 50);
+  return n > 0 ? sum / n : 0.0;
+}
+
+// Each kind of lamp relights as the irradiance model says (the draw compiles one term per lamp, of its kind): the
+// wall, turned about the vertical through the lamp, keeps its distance to it and faces it as before, and crosses
+// its beam, so that only the lamp's fall-off away from its axis (a spot's smooth edge between its half angles, an
+// area lamp's cosine) changes its light.
+TEST_F(AtlasRendererTest, RelightingFollowsEachKindOfLamp) {
+  for (const auto& [kind, turn_angle] :
+       {std::pair{model::Light::Kind::kSpot, -0.25}, {model::Light::Kind::kArea, -1.0}}) {
+    SCOPED_TRACE(kind == model::Light::Kind::kSpot ? "spot" : "area");
+    model::SceneSnapshot scene = Scene(false);
+    const Eigen::Vector3d at(0.5, 0.0, 0.0);
+    model::PosedLight lamp;
+    lamp.light.kind = kind;
+    lamp.light.intensity = Eigen::Vector3f(2.0f, 2.0f, 2.0f);
+    lamp.light.radiance = Eigen::Vector3f(8.0f, 8.0f, 8.0f);
+    lamp.light.spot_inner = 0.1;
+    lamp.light.spot_outer = 0.5;
+    // Its axis (+z) along +x, turned by 0.05 rad about z: the wall's centre 0.05 rad off it.
+    lamp.world_from_light =
+        Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitZ())) *
+                   Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX()),
+               at);
+    scene.lights.push_back(lamp);
+    const RenderCamera camera = CameraAt({0.0, 0.0, 0.0});
+    const Image photo = Photograph(scene, camera).first;
+    auto plain = AtlasRenderer::Create(Layout(scene, 0.01), scene);
+    auto relit = AtlasRenderer::Create(Layout(scene, 0.01), scene, {}, {true, 2.2});
+    ASSERT_TRUE(plain.ok() && relit.ok());
+    ASSERT_TRUE((*plain)->Bake(Source(photo, camera), scene, {}).ok());
+    ASSERT_TRUE((*relit)->Bake(Source(photo, camera), scene, {}).ok());
+    const Rigid3 turn =
+        Rigid3::Translation(at) *
+        Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(turn_angle, Eigen::Vector3d::UnitZ())), Eigen::Vector3d::Zero()) *
+        Rigid3::Translation(-at);
+    model::SceneSnapshot turned = Scene(false, turn * scene.parts[0].world_from_part);
+    turned.lights = scene.lights;
+    RenderCamera follower = camera;
+    follower.world_from_camera = turn * camera.world_from_camera;
+    const photometry::IrradianceModel model = photometry::IrradianceModel::FromSnapshot(scene);
+    const Eigen::Vector3d centre(2.0, 0.0, 0.0);
+    const Eigen::Vector3d normal = -Eigen::Vector3d::UnitX();
+    const double expected =
+        std::pow(model.Irradiance(turn * centre, turn.rotation() * normal).x() / model.Irradiance(centre, normal).x(),
+                 1.0 / 2.2);
+    ASSERT_LT(expected, 0.9);
+    EXPECT_NEAR(CentreRatio(Draw(**relit, turned, follower).colour, Draw(**plain, turned, follower).colour), expected,
+                0.03);
+  }
+}
+
 TEST_F(AtlasRendererTest, RelightingCarriesAMovedPartToTheLightOfItsNewPlace) {
   model::SceneSnapshot scene = Scene(false);
   model::PosedLight lamp;
@@ -471,28 +538,25 @@ TEST_F(AtlasRendererTest, RelightingCarriesAMovedPartToTheLightOfItsNewPlace) {
   const double h_now = model.Irradiance(turn * centre, turn.rotation() * normal).x();
   ASSERT_LT(h_now, 0.9 * h_then);
   const double expected = std::pow(h_now / h_then, 1.0 / 2.2);
-  // Around the image centre (the wall's centre): the ratio of the two draws.
-  double ratio_sum = 0.0;
-  int n = 0;
-  for (int y = kHeight / 2 - 4; y < kHeight / 2 + 4; ++y)
-    for (int x = kWidth / 2 - 4; x < kWidth / 2 + 4; ++x) {
-      const cv::Vec3b a = moved_relit.colour.mat().at<cv::Vec3b>(y, x);
-      const cv::Vec3b b = moved_plain.colour.mat().at<cv::Vec3b>(y, x);
-      for (int c = 0; c < 3; ++c) {
-        if (b[c] < 60) continue;
-        ratio_sum += static_cast<double>(a[c]) / b[c];
-        ++n;
-      }
-    }
-  ASSERT_GT(n, 50);
-  EXPECT_NEAR(ratio_sum / n, expected, 0.03);
-  // The screen's draw (colour alone, a program without depth and ids) relights it the same.
+  const double ratio = CentreRatio(moved_relit.colour, moved_plain.colour);
+  EXPECT_NEAR(ratio, expected, 0.03);
+  // The screen's draw (colour alone, a program without depth and ids, the wall from the moving batch with its H
+  // at the reference pose computed once on the CPU) relights it the same, but for float rounding: one level in a
+  // few values.
   DrawOptions colour_only;
   colour_only.shading = Shading::kUnlit;
   colour_only.write_depth = false;
   colour_only.write_ids = false;
+  const auto expect_same = [&](const cv::Mat& difference, const char* what) {
+    EXPECT_LE(cv::norm(difference, cv::NORM_INF), 1.0) << what;
+    EXPECT_LE(cv::countNonZero(difference.reshape(1)), static_cast<int>(difference.total()) / 1000) << what;
+  };
   ASSERT_TRUE((*relit)->Draw(turned, follower, colour_only, /*fill_untextured_with_model=*/false, *target_).ok());
-  EXPECT_EQ(cv::norm(target_->ReadColour()->mat(), moved_relit.colour.mat(), cv::NORM_INF), 0.0);
+  {
+    cv::Mat difference;
+    cv::absdiff(target_->ReadColour()->mat(), moved_relit.colour.mat(), difference);
+    expect_same(difference, "colour only");
+  }
   // With the untextured pixels filled from the model, the textured ones are relit the same, on both draws.
   for (const bool with_surface : {true, false}) {
     DrawOptions filled = colour_only;
@@ -504,9 +568,13 @@ TEST_F(AtlasRendererTest, RelightingCarriesAMovedPartToTheLightOfItsNewPlace) {
     cv::Mat difference;
     cv::absdiff(target_->ReadColour()->mat(), moved_relit.colour.mat(), difference);
     difference.setTo(cv::Scalar::all(0), textured.mat() == 0);
-    EXPECT_EQ(cv::norm(difference, cv::NORM_INF), 0.0) << (with_surface ? "with depth and ids" : "colour only");
+    if (with_surface) {
+      EXPECT_EQ(cv::norm(difference, cv::NORM_INF), 0.0) << "with depth and ids";
+    } else {
+      expect_same(difference, "colour only, filled");
+    }
   }
-  RecordProperty("relight_ratio", std::to_string(ratio_sum / n));
+  RecordProperty("relight_ratio", std::to_string(ratio));
   RecordProperty("relight_expected", std::to_string(expected));
   EXPECT_FALSE(AtlasRenderer::Create(Layout(scene, 0.01), scene, {}, {true, 0.0}).ok());
 }
@@ -735,9 +803,9 @@ TEST_F(AtlasRendererTest, CullingInTheDrawDoesNotChangeTheImage) {
   }
 }
 
-// A colour-only draw batches the atlas parts that are not relit: the image is that of drawing each part
-// alone, with each part's own matrix and fill gain, around parts drawn alone (relit, not in the atlas) that
-// break the batch into runs.
+// A colour-only draw batches the atlas parts that are not relit, and draws the moved ones (relit or not) in one
+// call from the moving batch: the image is that of drawing each part alone, with each part's own matrix and fill
+// gain, around a part drawn alone (not in the atlas).
 TEST_F(AtlasRendererTest, ABatchedDrawShowsWhatDrawingEachPartAloneShows) {
   model::SceneSnapshot scene = Scene(true);
   const auto small_box = std::make_shared<const model::TriangleMesh>(model::MakeBox({0.2, 0.2, 0.2}));
@@ -760,8 +828,8 @@ TEST_F(AtlasRendererTest, ABatchedDrawShowsWhatDrawingEachPartAloneShows) {
   // The layout holds every part but 7, which is drawn in its material's colour.
   model::SceneSnapshot held = scene;
   held.parts.pop_back();
-  // Box 3 has moved: with relighting it is relit, so drawn alone, before the batched parts; without, it is drawn
-  // alone all the same (the batch holds it where it was).
+  // Boxes 3 and 6 have moved: with relighting they are relit, drawn from the moving batch before the batched
+  // parts; without, they are drawn from it all the same (the batch holds them where they were).
   for (const bool relit : {true, false}) {
     SCOPED_TRACE(relit ? "relit" : "not relit");
     AtlasRelighting relighting;
@@ -781,13 +849,20 @@ TEST_F(AtlasRendererTest, ABatchedDrawShowsWhatDrawingEachPartAloneShows) {
       (*atlas)->SetFillGain(id, Eigen::Vector3f(0.5f + 0.2f * id, 1.0f, 1.6f - 0.2f * id));
     model::SceneSnapshot now = scene;
     now.parts[2].world_from_part = Rigid3::Translation(Eigen::Vector3d(0.0, 0.05, 0.0)) * now.parts[2].world_from_part;
+    model::SceneSnapshot one_moved = now;
+    now.parts[5].world_from_part = Rigid3(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY())),
+                                          Eigen::Vector3d(0.0, -0.04, 0.02)) *
+                                   now.parts[5].world_from_part;
     DrawOptions colour_only;
     colour_only.write_depth = false;
     colour_only.write_ids = false;
     for (const RenderCamera& view : {camera, CameraAt({0.3, 0.2, -0.1})}) {
       (*atlas)->set_draw_batching(true);
+      ASSERT_TRUE((*atlas)->Draw(one_moved, view, colour_only, /*fill_untextured_with_model=*/true, *target_).ok());
+      const int one_moved_calls = (*atlas)->stats().draw_calls;
       ASSERT_TRUE((*atlas)->Draw(now, view, colour_only, /*fill_untextured_with_model=*/true, *target_).ok());
       const int batched_calls = (*atlas)->stats().draw_calls;
+      EXPECT_EQ(batched_calls, one_moved_calls);  // the second moved box joins the first's call
       const Image batched = *target_->ReadColour();
       const Mask batched_seen = *target_->ReadSeenMask();
       (*atlas)->set_draw_batching(false);
