@@ -1754,6 +1754,26 @@ Result<std::pair<Image, Mask>> AtlasRenderer::ReadAtlas() const {
   return std::make_pair(std::move(colour), std::move(textured));
 }
 
+cv::Mat AtlasRenderer::ReadTexelOwners() const {
+  cv::Mat owners(atlas_.height, atlas_.width, CV_16UC1);
+  cv::Mat redirect(atlas_.height, atlas_.width, CV_16UC2);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glGetTextureImage(owner_, 0, GL_RED_INTEGER, GL_UNSIGNED_SHORT, static_cast<GLsizei>(owners.total() * 2),
+                    owners.data);
+  glGetTextureImage(redirect_, 0, GL_RG_INTEGER, GL_UNSIGNED_SHORT, static_cast<GLsizei>(redirect.total() * 4),
+                    redirect.data);
+  cv::Mat parts(owners.size(), CV_32SC1);
+  for (int y = 0; y < owners.rows; ++y)
+    for (int x = 0; x < owners.cols; ++x) {
+      // The owner of the texel it takes its colour from (itself in a chart; the nearest chart texel in a gutter).
+      const cv::Vec<uint16_t, 2> from = redirect.at<cv::Vec<uint16_t, 2>>(y, x);
+      const int owner = from[0] < owners.cols && from[1] < owners.rows ? owners.at<uint16_t>(from[1], from[0]) : 0;
+      parts.at<int32_t>(y, x) =
+          owner == 0 || owner > static_cast<int>(atlas_.parts.size()) ? 0 : atlas_.parts[owner - 1].part_id;
+    }
+  return parts;
+}
+
 AtlasStats AtlasRenderer::stats() const {
   AtlasStats s;
   s.width = atlas_.width;

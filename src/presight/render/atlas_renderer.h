@@ -171,6 +171,10 @@ class AtlasRenderer {
   // The display atlas as kRgb8 (rows = atlas rows, v down) and the mask of texels an image textured;
   // for tests and inspection.
   Result<std::pair<Image, Mask>> ReadAtlas() const;
+  // The part id owning each atlas texel (CV_32S, rows as ReadAtlas; 0 outside the charts and their gutters): the
+  // part whose chart texel it takes its colour from (itself, or for a gutter texel the chart texel beside it); for
+  // tests and inspection.
+  cv::Mat ReadTexelOwners() const;
 
   const photometry::TextureAtlas& atlas() const { return atlas_; }
   AtlasStats stats() const;

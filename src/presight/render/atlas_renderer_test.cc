@@ -627,6 +627,45 @@ TEST_F(AtlasRendererTest, TexelsSeenEarlierKeepTheirColourOutOfView) {
   EXPECT_EQ(Draw(**atlas, scene, camera).textured.CountValid(), 0);
 }
 
+// Forgetting a part takes its own texels back to the model's colour and no other: the rectangles it resolves
+// again reach into its neighbours' charts, whose texels (the inferred ones among them) keep what they hold.
+TEST_F(AtlasRendererTest, ForgettingAPartLeavesItsNeighboursTexelsAsTheyAre) {
+  const model::SceneSnapshot scene = Scene(true);
+  auto [atlas, never_seen] = TwinsWithManyCharts(scene);
+  ASSERT_TRUE(atlas && never_seen);
+  AtlasBakeOptions bake;
+  bake.infer_radius = 16;
+  const RenderCamera camera = CameraAt({0.0, -0.3, 0.0});
+  ASSERT_TRUE(atlas->Bake(Source(Photograph(scene, camera).first, camera), scene, bake).ok());
+  const auto [before, before_seen] = *atlas->ReadAtlas();
+  const cv::Mat owners = atlas->ReadTexelOwners();
+  atlas->Forget({kBoxId});
+  const auto [after, after_seen] = *atlas->ReadAtlas();
+  const auto [model_colour, none_seen] = *never_seen->ReadAtlas();
+  ASSERT_EQ(none_seen.CountValid(), 0);
+  int box_texels = 0;
+  int box_texels_seen = 0;
+  int other_texels = 0;
+  int changed = 0;
+  for (int y = 0; y < owners.rows; ++y)
+    for (int x = 0; x < owners.cols; ++x) {
+      const cv::Vec3b now = after.mat().at<cv::Vec3b>(y, x);
+      if (owners.at<int32_t>(y, x) == kBoxId) {
+        ++box_texels;
+        box_texels_seen += before_seen.IsValid(x, y);
+        EXPECT_EQ(now, model_colour.mat().at<cv::Vec3b>(y, x)) << "box texel " << x << "," << y;
+        EXPECT_FALSE(after_seen.IsValid(x, y));
+      } else {
+        ++other_texels;
+        changed += now != before.mat().at<cv::Vec3b>(y, x) || after_seen.IsValid(x, y) != before_seen.IsValid(x, y);
+      }
+    }
+  EXPECT_GT(box_texels, 1000);
+  EXPECT_GT(box_texels_seen, 500);
+  EXPECT_GT(other_texels, 10000);
+  EXPECT_EQ(changed, 0);
+}
+
 // Culling charts on the CPU and resolving only what they reach bake the same atlas as drawing every chart
 // of every part in view and resolving all of it.
 TEST_F(AtlasRendererTest, CullingChartsDoesNotChangeTheBake) {
