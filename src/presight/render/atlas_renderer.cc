@@ -660,23 +660,26 @@ Status AtlasRenderer::BuildBatch(const model::SceneSnapshot& reference) {
     model::TriangleMesh mesh;
     mesh.Append(*layout->mesh, part.world_from_part);
     const auto base = static_cast<unsigned>(vertices.size() / 8);
-    batch_parts_[part.part_id] = {static_cast<int>(indices.size()), 3 * mesh.triangle_count(), part.world_from_part};
+    BatchPart& batched = batch_parts_[part.part_id];
+    batched = {static_cast<int>(indices.size()), 3 * mesh.triangle_count(), part.world_from_part};
     BatchGeometry& geometry = batch_geometry_[part.part_id];
     const Eigen::AlignedBox3d bounds = mesh.Bounds();
     for (int c = 0; c < 8; ++c) geometry.corners[c] = bounds.corner(static_cast<Eigen::AlignedBox3d::CornerType>(c));
     if (closed_parts_.count(part.part_id) != 0) geometry.faces = FindPlanarFaces(mesh, kMinOccluderArea);
     AppendInterleavedVertices(mesh, vertices);
     if (moving_slots_ < max_slots) {
-      BatchPart& batched = batch_parts_[part.part_id];
       batched.slot = moving_slots_++;
       const auto first = static_cast<std::ptrdiff_t>(moving_vertices.size());
       AppendInterleavedVertices(*layout->mesh, moving_vertices, {static_cast<float>(batched.slot), 1.0f, 1.0f, 1.0f});
       PRESIGHT_CHECK(moving_vertices.size() - first == 12 * mesh.positions.size());
-      for (std::size_t v = 0; relight_ && v < mesh.positions.size(); ++v) {
-        const Eigen::Vector3f h =
-            irradiance_.Irradiance(mesh.positions[v].cast<double>(), mesh.normals[v].cast<double>().normalized())
-                .cwiseMax(irradiance_floor);
-        for (int c = 0; c < 3; ++c) moving_vertices[first + 12 * v + 9 + c] = h[c];
+      // H at the reference pose (1 without relighting, which does not read it).
+      if (relight_) {
+        for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
+          const Eigen::Vector3f h =
+              irradiance_.Irradiance(mesh.positions[v].cast<double>(), mesh.normals[v].cast<double>().normalized())
+                  .cwiseMax(irradiance_floor);
+          for (int c = 0; c < 3; ++c) moving_vertices[first + 12 * v + 9 + c] = h[c];
+        }
       }
     }
     for (const Eigen::Vector3i& t : mesh.triangles) {
@@ -1602,10 +1605,10 @@ Status AtlasRenderer::Draw(const model::SceneSnapshot& snapshot_now, const Rende
     }
     draw_items_.push_back(item);
   }
-  // The parts drawn alone first (moved parts, relit: the arm, mostly in front of what it works on), then the
-  // batched ones in two calls, closed meshes (back faces culled) and then the others (walls, floors: behind
-  // them), each group nearest first: a call for each run of batched parts between two drawn alone cost llvmpipe
-  // about 15 us of the main thread each.
+  // The moved parts first (the moving batch, relit: the arm, mostly in front of what it works on), then the parts
+  // drawn alone, then the batched ones in two calls, closed meshes (back faces culled) and then the others (walls,
+  // floors: behind them), each group nearest first: a call for each run of batched parts between two drawn alone
+  // cost llvmpipe about 15 us of the main thread each.
   occluded_parts_.clear();
   cut_parts_.clear();
   cut_vertices_.clear();
